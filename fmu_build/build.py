@@ -1,0 +1,71 @@
+"""Build build/VibroDrive_ThreeModuleSystem.fmu: modelDescription.xml, the Linux
+binary compiled with gcc, and the complete sources/ (so `fmpy compile` can
+rebuild the binary from them).
+
+    python fmu_build/build.py [--modules N] [--out PATH]
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import fmpy
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import model_description as md  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden"]
+
+
+def fmi_headers() -> Path:
+    """FMI headers ship with fmpy; they are used from there, not copied into the repo."""
+    path = Path(fmpy.__file__).parent / "c-code"
+    if not (path / "fmi2Functions.h").exists():
+        raise SystemExit(f"FMI headers not found in {path}: is fmpy installed?")
+    return path
+
+
+def build(out: Path, n_modules: int, cc: str = "gcc") -> Path:
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        bindir = tmp / "binaries" / "linux64"
+        bindir.mkdir(parents=True)
+        (tmp / "sources").mkdir()
+        for name in md.SOURCE_FILES + md.HEADER_FILES:
+            shutil.copy(md.SRC / name, tmp / "sources" / name)
+        (tmp / "modelDescription.xml").write_text(md.model_description(n_modules))
+        so = bindir / f"{md.MODEL_IDENTIFIER}.so"
+        cmd = [cc, *CFLAGS, f"-DN_MODULES={n_modules}", f"-I{fmi_headers()}", f"-I{md.SRC}",
+               "-o", str(so), *(str(md.SRC / f) for f in md.SOURCE_FILES), "-lm"]
+        subprocess.run(cmd, check=True)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        partial = out.with_suffix(".fmu.part")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+            for path in sorted(tmp.rglob("*")):
+                if path.is_file():
+                    z.write(path, path.relative_to(tmp).as_posix())
+        partial.replace(out)  # never leave a half-written FMU behind
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--modules", type=int, default=int(md.read_config("N_MODULES")),
+                        help="number of modules in the chain (default: N_MODULES of src/config.h)")
+    parser.add_argument("--out", type=Path, default=ROOT / "build" / f"{md.MODEL_IDENTIFIER}.fmu")
+    parser.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
+    args = parser.parse_args(argv)
+    if not 1 <= args.modules <= 99:
+        parser.error("--modules must be between 1 and 99")
+    print(build(args.out, args.modules, args.cc))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,186 @@
+"""The FMU's interface: every variable with its value reference, and the
+modelDescription.xml written from that list.
+
+Names, units, descriptions and start values are those of the flattened Modelica
+model (modelica/VibroDrive); tests/test_interface.py checks them against rumoca's
+flattening, and tests/test_fmu.py reads every variable through the binary, whose
+value-reference layout is src/model.h.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+SRC = Path(__file__).resolve().parent / "src"
+MODEL_NAME = "VibroDrive.ThreeModuleSystem"
+MODEL_IDENTIFIER = "VibroDrive_ThreeModuleSystem"
+SOURCE_FILES = ["model.c", "solver.c", "fmi2.c"]
+HEADER_FILES = ["config.h", "model.h", "solver.h"]
+
+# value-reference layout of src/model.h
+VR_PHI0_BASE, VR_ETA_BASE, VR_MODULE_STRIDE = 1000, 2000, 10000
+MODULE_FIELDS = {"x": 1, "v": 2, "mode": 3, "R": 4, "F": 5, "xi": 6, "time_stuck": 7,
+                 "switches": 8, "P_friction": 9, "P_actuator": 10, "F_spring": 11,
+                 "der(x)": 12, "der(v)": 13}
+
+UNITS = {  # unit name -> SI base-unit exponents for <UnitDefinitions>
+    "kg": dict(kg=1), "m": dict(m=1), "s": dict(s=1), "m/s": dict(m=1, s=-1),
+    "m/s2": dict(m=1, s=-2), "N": dict(kg=1, m=1, s=-2), "N/m": dict(kg=1, s=-2),
+    "J": dict(kg=1, m=2, s=-2), "W": dict(kg=1, m=2, s=-3), "rad": dict(rad=1),
+    "rad/s": dict(rad=1, s=-1),
+}
+
+
+@dataclass
+class Variable:
+    name: str
+    vr: int
+    description: str
+    type: str = "Real"            # Real or Integer
+    causality: str = "local"
+    variability: str = "continuous"
+    initial: str | None = None
+    start: float | int | None = None
+    unit: str | None = None
+    derivative_of: str | None = None  # name of the state this is the derivative of
+
+
+def read_config(name: str) -> str:
+    text = (SRC / "config.h").read_text()
+    match = re.search(rf'#define {name}\s+(.+)', text)
+    if not match:
+        raise RuntimeError(f"{name} not found in {SRC / 'config.h'}")
+    return match.group(1).strip().strip('"')
+
+
+def variables(n_modules: int) -> list[Variable]:
+    """All variables of an n-module chain, in value-reference order."""
+    def param(name, vr, start, unit, description):
+        return Variable(name, vr, description, causality="parameter", variability="fixed",
+                        initial="exact", start=start, unit=unit)
+
+    def out(name, vr, description, unit=None, type="Real", variability="continuous"):
+        return Variable(name, vr, description, type=type, causality="output",
+                        variability=variability, initial="calculated", unit=unit)
+
+    vs = [
+        param("M", 1, 1.0, "kg", "mass of each module's body"),
+        param("m", 2, 0.3, "kg", "internal mass of each module"),
+        param("c", 3, 130.0, "N/m", "stiffness of the springs between neighbouring bodies"),
+        param("b", 4, 1.0, "m", "amplitude of the internal-mass motion"),
+        param("omega", 5, 11.0, "rad/s", "angular frequency of the internal-mass motion"),
+        param("f_plus", 6, 0.1, None, "friction coefficient for sliding forward"),
+        param("f_minus", 7, 0.4, None, "friction coefficient for sliding backward"),
+        param("g", 8, 10.0, "m/s2", "gravitational acceleration (10 reproduces the paper's eps = 0.0213)"),
+        param("tolerance", 9, 1e-8, None,
+              "relative tolerance of the FMU's co-simulation solver; not used by Modelica tools"),
+        param("v_eps", 10, 1e-10, "m/s", "velocity margin of the rest-arrival event indicators"),
+        Variable("N", 11, "number of modules in the chain", type="Integer", causality="local",
+                 variability="constant", initial="exact", start=n_modules),
+    ]
+    vs += [param(f"phi0[{i}]", VR_PHI0_BASE + i, 0.0, "rad", f"initial phase of internal mass {i}")
+           for i in range(1, n_modules + 1)]
+    vs += [
+        out("X", 30, "position of the centre of mass of the bodies", "m"),
+        out("V", 31, "velocity of the centre of mass of the bodies", "m/s"),
+        out("W_friction", 32, "cumulative energy dissipated by friction", "J"),
+        Variable("W_actuator", 33, "cumulative work of the drives on the internal masses",
+                 causality="output", initial="exact", start=0.0, unit="J"),
+        Variable("der(W_actuator)", 34, "power of the drives on the internal masses", unit="W",
+                 derivative_of="W_actuator"),
+    ]
+    vs += [out(f"eta[{j}]", VR_ETA_BASE + j, f"elongation of spring {j}, x[{j + 1}] - x[{j}]", "m")
+           for j in range(1, n_modules)]
+    for i in range(1, n_modules + 1):
+        p = f"module[{i}]."
+        def vr(field):
+            return VR_MODULE_STRIDE * i + MODULE_FIELDS[field]
+        vs += [
+            Variable(p + "x", vr("x"), "absolute position of the body", causality="output",
+                     initial="exact", start=0.0, unit="m"),
+            Variable(p + "v", vr("v"), "velocity of the body", causality="output",
+                     initial="exact", start=0.0, unit="m/s"),
+            out(p + "mode", vr("mode"), "friction mode: -1 sliding backward, 0 stuck, +1 sliding forward",
+                type="Integer", variability="discrete"),
+            out(p + "R", vr("R"), "friction force on the body", "N"),
+            out(p + "F", vr("F"), "resultant of all forces on the module except friction", "N"),
+            out(p + "xi", vr("xi"), "position of the internal mass relative to the body", "m"),
+            out(p + "time_stuck", vr("time_stuck"), "cumulative time the module has been stuck", "s"),
+            out(p + "switches", vr("switches"), "number of mode changes so far", type="Integer",
+                variability="discrete"),
+            out(p + "P_friction", vr("P_friction"), "power dissipated by friction", "W"),
+            out(p + "P_actuator", vr("P_actuator"),
+                "power of the drive on the internal mass relative to the body", "W"),
+            out(p + "F_spring", vr("F_spring"), "force of the neighbouring springs on the body", "N"),
+            Variable(f"der({p}x)", vr("der(x)"), "derivative of the body position", unit="m/s",
+                     derivative_of=p + "x"),
+            Variable(f"der({p}v)", vr("der(v)"), "acceleration of the body", unit="m/s2",
+                     derivative_of=p + "v"),
+        ]
+    return vs
+
+
+def state_names(n_modules: int) -> list[str]:
+    """States in the order of the FMU's continuous-state vector (src/model.h)."""
+    return ([f"module[{i}].x" for i in range(1, n_modules + 1)]
+            + [f"module[{i}].v" for i in range(1, n_modules + 1)] + ["W_actuator"])
+
+
+def _attrs(**kw) -> str:
+    return " ".join(f"{k}={quoteattr(str(v))}" for k, v in kw.items() if v is not None)
+
+
+def _fmt(v) -> str:
+    return repr(float(v)) if isinstance(v, float) else str(v)
+
+
+def model_description(n_modules: int) -> str:
+    vs = variables(n_modules)
+    index = {v.name: k + 1 for k, v in enumerate(vs)}  # 1-based ScalarVariable index
+    guid = read_config("MODEL_GUID")
+    sources = "".join(f'      <File name="{f}"/>\n' for f in SOURCE_FILES)
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        "<fmiModelDescription " + _attrs(
+            fmiVersion="2.0", modelName=MODEL_NAME, guid=guid,
+            description=f"Fang and Xu (2012) vibration-driven chain of {n_modules} modules with "
+                        "non-symmetric Coulomb friction and exact stick-slip",
+            generationTool="VibroDrive fmu_build", variableNamingConvention="structured",
+            numberOfEventIndicators=2 * n_modules) + ">",
+        f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true">',
+        f"    <SourceFiles>\n{sources}    </SourceFiles>",
+        "  </ModelExchange>",
+        f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true"'
+        ' canNotUseMemoryManagementFunctions="true">',
+        f"    <SourceFiles>\n{sources}    </SourceFiles>",
+        "  </CoSimulation>",
+        "  <UnitDefinitions>",
+    ]
+    for unit, base in UNITS.items():
+        lines.append(f'    <Unit name="{unit}"><BaseUnit {_attrs(**base)}/></Unit>')
+    lines += ["  </UnitDefinitions>",
+              '  <DefaultExperiment startTime="0.0" stopTime="200.0" tolerance="1e-08"/>',
+              "  <ModelVariables>"]
+    for k, v in enumerate(vs, start=1):
+        lines.append(f"    <!-- {k} -->")
+        lines.append("    <ScalarVariable " + _attrs(
+            name=v.name, valueReference=v.vr, description=v.description, causality=v.causality,
+            variability=v.variability, initial=v.initial) + ">")
+        inner = _attrs(unit=v.unit if v.type == "Real" else None,
+                       start=_fmt(v.start) if v.start is not None else None,
+                       derivative=index[v.derivative_of] if v.derivative_of else None)
+        lines.append(f"      <{v.type} {inner}/>" if inner else f"      <{v.type}/>")
+        lines.append("    </ScalarVariable>")
+    lines += ["  </ModelVariables>", "  <ModelStructure>", "    <Outputs>"]
+    outputs = [v for v in vs if v.causality == "output"]
+    lines += [f'      <Unknown index="{index[v.name]}"/>' for v in outputs]
+    lines += ["    </Outputs>", "    <Derivatives>"]
+    derivatives = {v.derivative_of: v for v in vs if v.derivative_of}
+    lines += [f'      <Unknown index="{index[derivatives[s].name]}"/>' for s in state_names(n_modules)]
+    lines += ["    </Derivatives>", "    <InitialUnknowns>"]
+    initial = [v for v in vs if (v.causality == "output" and v.initial == "calculated") or v.derivative_of]
+    lines += [f'      <Unknown index="{index[v.name]}"/>' for v in sorted(initial, key=lambda v: index[v.name])]
+    lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)

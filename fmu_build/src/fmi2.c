@@ -1,0 +1,523 @@
+/* FMI 2.0 API layer (Model Exchange and Co-Simulation) over model.h and solver.h.
+ *
+ * Holds the instance, the FMI state machine, value-reference access and the
+ * logger; all physics lives in model.c and all integration in solver.c. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "model.h"
+#include "solver.h"
+
+typedef enum {
+    ST_INSTANTIATED, ST_INITIALIZATION, ST_EVENT, ST_CONTINUOUS, ST_STEP_COMPLETE,
+    ST_TERMINATED, ST_ERROR
+} State;
+
+typedef struct {
+    Model model;
+    Solver solver;
+    fmi2Type type;
+    State state;
+    char *name;
+    fmi2CallbackFunctions cb;
+    bool logging;
+    double start_time;
+    bool tolerance_set; /* the parameter was set explicitly: setupExperiment must not override it */
+} Instance;
+
+static void logmsg(Instance *inst, fmi2Status status, const char *category, const char *fmt, ...) {
+    if (!inst->cb.logger) return;
+    if (status == fmi2OK && !inst->logging) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    inst->cb.logger(inst->cb.componentEnvironment, inst->name, status, category, "%s", buf);
+}
+
+static fmi2Status fail(Instance *inst, const char *fmt, const char *detail) {
+    logmsg(inst, fmi2Error, "logStatusError", fmt, detail);
+    return fmi2Error;
+}
+
+#define INSTANCE(c) Instance *inst = (Instance *)(c); if (!inst) return fmi2Error
+#define REQUIRE(cond, fn)                                                                  \
+    do {                                                                                   \
+        if (!(cond)) {                                                                     \
+            logmsg(inst, fmi2Error, "logStatusError", "%s called in a state that does not allow it", fn); \
+            return fmi2Error;                                                              \
+        }                                                                                  \
+    } while (0)
+
+static void reset_instance(Instance *inst) {
+    memset(&inst->model, 0, sizeof inst->model);
+    model_default_parameters(&inst->model.p);
+    inst->model.time = 0.0;
+    inst->start_time = 0.0;
+    inst->tolerance_set = false;
+    inst->state = ST_INSTANTIATED;
+}
+
+/* ---- common functions --------------------------------------------------- */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String categories[]) {
+    INSTANCE(c);
+    (void)n;
+    (void)categories;
+    inst->logging = loggingOn;
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (!functions) return NULL;
+    if (!instanceName) instanceName = "";
+    if (fmuGUID && strcmp(fmuGUID, MODEL_GUID) != 0) {
+        if (functions->logger)
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                              "GUID %s does not match this binary's %s", fmuGUID, MODEL_GUID);
+        return NULL;
+    }
+    Instance *inst = calloc(1, sizeof *inst);
+    if (!inst) return NULL;
+    inst->name = malloc(strlen(instanceName) + 1);
+    if (!inst->name) {
+        free(inst);
+        return NULL;
+    }
+    strcpy(inst->name, instanceName);
+    inst->cb = *functions;
+    inst->type = fmuType;
+    inst->logging = loggingOn;
+    reset_instance(inst);
+    return inst;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *inst = (Instance *)c;
+    if (!inst) return;
+    free(inst->name);
+    free(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    INSTANCE(c);
+    (void)stopTimeDefined;
+    (void)stopTime;
+    REQUIRE(inst->state == ST_INSTANTIATED, "fmi2SetupExperiment");
+    if (!isfinite(startTime)) return fail(inst, "start time %s is not finite", "");
+    if (toleranceDefined && inst->type == fmi2CoSimulation && !inst->tolerance_set) {
+        if (!(tolerance > 0 && tolerance < 1)) {
+            logmsg(inst, fmi2Error, "logStatusError", "invalid tolerance %g in fmi2SetupExperiment", tolerance);
+            return fmi2Error;
+        }
+        inst->model.p.tolerance = tolerance;
+    }
+    inst->start_time = startTime;
+    inst->model.time = startTime;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    INSTANCE(c);
+    REQUIRE(inst->state == ST_INSTANTIATED, "fmi2EnterInitializationMode");
+    inst->state = ST_INITIALIZATION;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    INSTANCE(c);
+    REQUIRE(inst->state == ST_INITIALIZATION, "fmi2ExitInitializationMode");
+    char msg[256];
+    if (!model_check_parameters(&inst->model.p, msg, sizeof msg)) {
+        inst->state = ST_ERROR;
+        return fail(inst, "%s", msg);
+    }
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(inst->model.y[i])) {
+            inst->state = ST_ERROR;
+            return fail(inst, "%s", "non-finite start value of a state");
+        }
+    model_initialize(&inst->model, inst->start_time);
+    if (inst->type == fmi2CoSimulation) {
+        solver_start(&inst->solver, &inst->model, inst->start_time);
+        inst->state = ST_STEP_COMPLETE;
+    } else {
+        inst->state = ST_EVENT;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    INSTANCE(c);
+    inst->state = ST_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    INSTANCE(c);
+    reset_instance(inst);
+    return fmi2OK;
+}
+
+/* ---- variable access ---------------------------------------------------- */
+
+static bool before_init(const Instance *inst) {
+    return inst->state == ST_INSTANTIATED || inst->state == ST_INITIALIZATION;
+}
+
+/* Address of a settable Real, or NULL. */
+static double *parameter_address(Instance *inst, fmi2ValueReference vr, const char **name) {
+    Parameters *p = &inst->model.p;
+    static char buf[48];
+    *name = buf;
+    switch (vr) {
+    case VR_M: *name = "M"; return &p->M;
+    case VR_m: *name = "m"; return &p->m;
+    case VR_c: *name = "c"; return &p->c;
+    case VR_b: *name = "b"; return &p->b;
+    case VR_omega: *name = "omega"; return &p->omega;
+    case VR_f_plus: *name = "f_plus"; return &p->f_plus;
+    case VR_f_minus: *name = "f_minus"; return &p->f_minus;
+    case VR_g: *name = "g"; return &p->g;
+    case VR_tolerance: *name = "tolerance"; return &p->tolerance;
+    case VR_v_eps: *name = "v_eps"; return &p->v_eps;
+    case VR_W_actuator: *name = "W_actuator"; return &inst->model.y[IW];
+    default: break;
+    }
+    if (vr > VR_PHI0_BASE && vr <= VR_PHI0_BASE + N_MODULES) {
+        snprintf(buf, sizeof buf, "phi0[%u]", vr - VR_PHI0_BASE);
+        return &p->phi0[vr - VR_PHI0_BASE - 1];
+    }
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i >= 1 && i <= N_MODULES && (f == MF_x || f == MF_v)) {
+        snprintf(buf, sizeof buf, "module[%u].%s", i, f == MF_x ? "x" : "v");
+        return &inst->model.y[f == MF_x ? IX(i - 1) : IV(i - 1)];
+    }
+    return NULL;
+}
+
+static bool get_real(Instance *inst, fmi2ValueReference vr, const Outputs *o, double *value) {
+    const char *name;
+    double *addr = parameter_address(inst, vr, &name);
+    if (addr) {
+        *value = *addr;
+        return true;
+    }
+    switch (vr) {
+    case VR_X: *value = o->X; return true;
+    case VR_V: *value = o->V; return true;
+    case VR_W_friction: *value = o->W_friction; return true;
+    case VR_der_W_actuator: *value = o->dW_actuator; return true;
+    default: break;
+    }
+    if (vr > VR_ETA_BASE && vr < VR_ETA_BASE + N_MODULES) {
+        *value = o->eta[vr - VR_ETA_BASE - 1];
+        return true;
+    }
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i < 1 || i > N_MODULES) return false;
+    i--;
+    switch (f) {
+    case MF_R: *value = o->R[i]; return true;
+    case MF_F: *value = o->F[i]; return true;
+    case MF_xi: *value = o->xi[i]; return true;
+    case MF_time_stuck: *value = o->time_stuck[i]; return true;
+    case MF_P_friction: *value = o->P_friction[i]; return true;
+    case MF_P_actuator: *value = o->P_actuator[i]; return true;
+    case MF_F_spring: *value = o->F_spring[i]; return true;
+    case MF_der_x: *value = o->dx[i]; return true;
+    case MF_der_v: *value = o->dv[i]; return true;
+    default: return false;
+    }
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    INSTANCE(c);
+    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2GetReal: null array");
+    Outputs out;
+    model_outputs(&inst->model, &out);
+    for (size_t k = 0; k < nvr; k++) {
+        if (!get_real(inst, vr[k], &out, &value[k])) {
+            logmsg(inst, fmi2Error, "logStatusError", "fmi2GetReal: unknown value reference %u", vr[k]);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    INSTANCE(c);
+    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2SetReal: null array");
+    for (size_t k = 0; k < nvr; k++) {
+        const char *name;
+        double *addr = parameter_address(inst, vr[k], &name);
+        if (!addr) {
+            logmsg(inst, fmi2Error, "logStatusError", "fmi2SetReal: value reference %u is not settable", vr[k]);
+            return fmi2Error;
+        }
+        if (!before_init(inst)) {
+            logmsg(inst, fmi2Error, "logStatusError", "fmi2SetReal: %s can only be set before initialization", name);
+            return fmi2Error;
+        }
+        if (!isfinite(value[k])) {
+            logmsg(inst, fmi2Error, "logStatusError", "invalid value %g for %s: must be finite", value[k], name);
+            return fmi2Error;
+        }
+        double old = *addr;
+        *addr = value[k];
+        char msg[256];
+        if (!model_check_parameters(&inst->model.p, msg, sizeof msg)) {
+            *addr = old; /* keep the instance usable */
+            return fail(inst, "%s", msg);
+        }
+        if (vr[k] == VR_tolerance) inst->tolerance_set = true;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    INSTANCE(c);
+    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2GetInteger: null array");
+    for (size_t k = 0; k < nvr; k++) {
+        unsigned i = vr[k] / VR_MODULE_STRIDE, f = vr[k] % VR_MODULE_STRIDE;
+        if (vr[k] == VR_N) value[k] = N_MODULES;
+        else if (i >= 1 && i <= N_MODULES && f == MF_mode) value[k] = inst->model.mode[i - 1];
+        else if (i >= 1 && i <= N_MODULES && f == MF_switches) value[k] = inst->model.switches[i - 1];
+        else {
+            logmsg(inst, fmi2Error, "logStatusError", "fmi2GetInteger: unknown value reference %u", vr[k]);
+            return fmi2Error;
+        }
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    INSTANCE(c);
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    logmsg(inst, fmi2Error, "logStatusError", "fmi2SetInteger: value reference %u is not settable", vr ? vr[0] : 0);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    INSTANCE(c);
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    logmsg(inst, fmi2Error, "logStatusError", "fmi2GetBoolean: unknown value reference %u", vr ? vr[0] : 0);
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    return fmi2GetBoolean(c, vr, nvr, (fmi2Boolean *)value);
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    INSTANCE(c);
+    (void)value;
+    if (nvr == 0) return fmi2OK;
+    logmsg(inst, fmi2Error, "logStatusError", "fmi2GetString: unknown value reference %u", vr ? vr[0] : 0);
+    return fmi2Error;
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    return fmi2GetString(c, vr, nvr, (fmi2String *)value);
+}
+
+/* ---- optional features this FMU does not offer ------------------------------ */
+
+static fmi2Status unsupported(fmi2Component c, const char *fn) {
+    INSTANCE(c);
+    logmsg(inst, fmi2Error, "logStatusError", "%s is not supported by this FMU", fn);
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2GetFMUstate"); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)s; return unsupported(c, "fmi2SetFMUstate"); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2FreeFMUstate"); }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
+    (void)s; (void)n;
+    return unsupported(c, "fmi2SerializedFMUstateSize");
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
+    (void)s; (void)b; (void)n;
+    return unsupported(c, "fmi2SerializeFMUstate");
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
+    (void)s; (void)b; (void)n;
+    return unsupported(c, "fmi2DeSerializeFMUstate");
+}
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
+                                        fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
+
+/* ---- Model Exchange ----------------------------------------------------- */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    INSTANCE(c);
+    REQUIRE(inst->type == fmi2ModelExchange && (inst->state == ST_EVENT || inst->state == ST_CONTINUOUS),
+            "fmi2EnterEventMode");
+    inst->state = ST_EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    INSTANCE(c);
+    REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2NewDiscreteStates");
+    bool y_changed;
+    model_update_modes(&inst->model, inst->model.time, inst->model.y, &y_changed);
+    /* One pass reaches a fixed point: a module's new mode is the rest rule's
+     * answer for the same force, which the rule gives again. */
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = y_changed ? fmi2True : fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0.0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    INSTANCE(c);
+    REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2EnterContinuousTimeMode");
+    inst->state = ST_CONTINUOUS;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    INSTANCE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    INSTANCE(c);
+    if (!isfinite(time)) return fail(inst, "%s", "fmi2SetTime: time is not finite");
+    inst->model.time = time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    INSTANCE(c);
+    if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2SetContinuousStates: wrong number of states");
+    for (size_t i = 0; i < nx; i++)
+        if (!isfinite(x[i])) return fail(inst, "%s", "fmi2SetContinuousStates: non-finite state");
+    memcpy(inst->model.y, x, sizeof inst->model.y);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    INSTANCE(c);
+    if (nx != N_STATES || !derivatives) return fail(inst, "%s", "fmi2GetDerivatives: wrong number of states");
+    model_set_time_base(&inst->model, inst->model.time);
+    model_derivatives(&inst->model, 0.0, inst->model.y, derivatives);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
+    INSTANCE(c);
+    if (nz != N_EVENT_INDICATORS || !z) return fail(inst, "%s", "fmi2GetEventIndicators: wrong number");
+    model_set_time_base(&inst->model, inst->model.time);
+    model_event_indicators(&inst->model, 0.0, inst->model.y, z);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    INSTANCE(c);
+    if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2GetContinuousStates: wrong number of states");
+    memcpy(x, inst->model.y, sizeof inst->model.y);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    INSTANCE(c);
+    if (nx != N_STATES || !x_nominal) return fail(inst, "%s", "fmi2GetNominalsOfContinuousStates: wrong number");
+    for (size_t i = 0; i < nx; i++) x_nominal[i] = 1.0;
+    return fmi2OK;
+}
+
+/* ---- Co-Simulation ------------------------------------------------------ */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives (the FMU has no inputs)");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives");
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    INSTANCE(c);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    REQUIRE(inst->type == fmi2CoSimulation && inst->state == ST_STEP_COMPLETE, "fmi2DoStep");
+    if (!(communicationStepSize >= 0) || !isfinite(communicationStepSize))
+        return fail(inst, "%s", "fmi2DoStep: communication step size must be finite and >= 0");
+    if (fabs(currentCommunicationPoint - inst->model.time) > 1e-9 * fmax(1.0, fabs(inst->model.time))) {
+        logmsg(inst, fmi2Error, "logStatusError", "fmi2DoStep: communication point %.17g is not the FMU's time %.17g",
+               currentCommunicationPoint, inst->model.time);
+        return fmi2Error;
+    }
+    char msg[256];
+    if (!solver_advance(&inst->solver, &inst->model, currentCommunicationPoint + communicationStepSize, msg,
+                        sizeof msg)) {
+        inst->state = ST_ERROR;
+        return fail(inst, "%s", msg);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep"); }
+
+static fmi2Status no_status(fmi2Component c, const char *fn) {
+    INSTANCE(c);
+    logmsg(inst, fmi2Discard, "logStatusDiscard", "%s: doStep never runs asynchronously", fn);
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    return no_status(c, "fmi2GetStatus");
+}
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    INSTANCE(c);
+    if (s == fmi2LastSuccessfulTime) {
+        *value = inst->model.time;
+        return fmi2OK;
+    }
+    return no_status(c, "fmi2GetRealStatus");
+}
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s; (void)value;
+    return no_status(c, "fmi2GetIntegerStatus");
+}
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s; (void)value;
+    return no_status(c, "fmi2GetBooleanStatus");
+}
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s; (void)value;
+    return no_status(c, "fmi2GetStringStatus");
+}

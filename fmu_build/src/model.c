@@ -1,0 +1,233 @@
+/* Equations and mode logic of the VibroDrive chain; see model.h. */
+#include "model.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+
+#define TWO_PI 6.283185307179586476925286766559
+
+void model_default_parameters(Parameters *p) {
+    p->M = 1.0;
+    p->m = 0.3;
+    p->c = 130.0;
+    p->b = 1.0;
+    p->omega = 11.0;
+    for (int i = 0; i < N_MODULES; i++) p->phi0[i] = 0.0;
+    p->f_plus = 0.1;
+    p->f_minus = 0.4;
+    p->g = 10.0;
+    p->tolerance = 1e-8;
+    p->v_eps = 1e-10;
+}
+
+static bool bad(char *msg, size_t len, const char *name, double value, const char *rule) {
+    snprintf(msg, len, "invalid parameter %s = %g: %s", name, value, rule);
+    return false;
+}
+
+bool model_check_parameters(const Parameters *p, char *msg, size_t len) {
+    const struct { const char *name; double value; } all[] = {
+        {"M", p->M}, {"m", p->m}, {"c", p->c}, {"b", p->b}, {"omega", p->omega},
+        {"f_plus", p->f_plus}, {"f_minus", p->f_minus}, {"g", p->g},
+        {"tolerance", p->tolerance}, {"v_eps", p->v_eps},
+    };
+    for (size_t k = 0; k < sizeof all / sizeof all[0]; k++)
+        if (!isfinite(all[k].value)) return bad(msg, len, all[k].name, all[k].value, "must be finite");
+    for (int i = 0; i < N_MODULES; i++) {
+        if (!isfinite(p->phi0[i])) {
+            char name[32];
+            snprintf(name, sizeof name, "phi0[%d]", i + 1);
+            return bad(msg, len, name, p->phi0[i], "must be finite");
+        }
+    }
+    if (!(p->M > 0)) return bad(msg, len, "M", p->M, "must be > 0");
+    /* m = 0 is a body without drive: legal, if dull. */
+    if (!(p->m >= 0)) return bad(msg, len, "m", p->m, "must be >= 0");
+    if (!(p->c > 0)) return bad(msg, len, "c", p->c, "must be > 0");
+    if (!(p->f_plus >= 0)) return bad(msg, len, "f_plus", p->f_plus, "must be >= 0");
+    if (!(p->f_minus >= 0)) return bad(msg, len, "f_minus", p->f_minus, "must be >= 0");
+    if (!(p->g > 0)) return bad(msg, len, "g", p->g, "must be > 0");
+    if (!(p->tolerance > 0 && p->tolerance < 1))
+        return bad(msg, len, "tolerance", p->tolerance, "must be in (0, 1)");
+    if (!(p->v_eps > 0)) return bad(msg, len, "v_eps", p->v_eps, "must be > 0");
+    return true;
+}
+
+void model_set_time_base(Model *model, double t) {
+    model->t_base = t;
+    for (int i = 0; i < N_MODULES; i++) {
+        double phase = fmod(model->p.omega * t + model->p.phi0[i], TWO_PI);
+        model->cos_phase[i] = cos(phase);
+        model->sin_phase[i] = sin(phase);
+    }
+}
+
+double model_F_plus(const Parameters *p) { return (p->M + p->m) * p->f_plus * p->g; }
+double model_F_minus(const Parameters *p) { return (p->M + p->m) * p->f_minus * p->g; }
+
+/* sin and cos of (omega tau + phase_i) for all modules from one sincos pair. */
+static void excitation_phases(const Model *model, double tau, double *s, double *co) {
+    double a = model->p.omega * tau, sa = sin(a), ca = cos(a);
+    for (int i = 0; i < N_MODULES; i++) {
+        s[i] = sa * model->cos_phase[i] + ca * model->sin_phase[i];
+        co[i] = ca * model->cos_phase[i] - sa * model->sin_phase[i];
+    }
+}
+
+static void spring_forces(const Parameters *p, const double *y, double *Fs) {
+    for (int i = 0; i < N_MODULES; i++) {
+        double f = 0.0;
+        if (i + 1 < N_MODULES) f += p->c * (y[IX(i + 1)] - y[IX(i)]);
+        if (i > 0) f -= p->c * (y[IX(i)] - y[IX(i - 1)]);
+        Fs[i] = f;
+    }
+}
+
+void model_forces(const Model *model, double tau, const double *y, double *F) {
+    const Parameters *p = &model->p;
+    double s[N_MODULES], co[N_MODULES];
+    excitation_phases(model, tau, s, co);
+    spring_forces(p, y, F);
+    double drive = p->m * p->b * p->omega * p->omega;
+    for (int i = 0; i < N_MODULES; i++) F[i] += drive * s[i];
+}
+
+static double friction(const Model *model, int i, double F) {
+    switch (model->mode[i]) {
+    case MODE_FORWARD: return model_F_plus(&model->p);
+    case MODE_BACKWARD: return -model_F_minus(&model->p);
+    default: return F; /* stuck: friction balances everything else */
+    }
+}
+
+void model_derivatives(const Model *model, double tau, const double *y, double *dy) {
+    const Parameters *p = &model->p;
+    double s[N_MODULES], co[N_MODULES], Fs[N_MODULES];
+    excitation_phases(model, tau, s, co);
+    spring_forces(p, y, Fs);
+    double Mt = p->M + p->m, drive = p->m * p->b * p->omega * p->omega;
+    double power = 0.0;
+    for (int i = 0; i < N_MODULES; i++) {
+        double a = 0.0;
+        if (model->mode[i] != MODE_STUCK) a = (Fs[i] + drive * s[i] - friction(model, i, 0.0)) / Mt;
+        dy[IX(i)] = model->mode[i] == MODE_STUCK ? 0.0 : y[IV(i)];
+        dy[IV(i)] = a;
+        /* force of the drive on the internal mass times its relative velocity */
+        double xi_dot = p->b * p->omega * co[i], xi_ddot = -p->b * p->omega * p->omega * s[i];
+        power += p->m * (a + xi_ddot) * xi_dot;
+    }
+    dy[IW] = power;
+}
+
+void model_event_indicators(const Model *model, double tau, const double *y, double *z) {
+    const Parameters *p = &model->p;
+    double F[N_MODULES];
+    model_forces(model, tau, y, F);
+    double Fp = model_F_plus(p), Fm = model_F_minus(p);
+    for (int i = 0; i < N_MODULES; i++) {
+        switch (model->mode[i]) {
+        case MODE_STUCK:
+            z[2 * i] = F[i] - Fp;
+            z[2 * i + 1] = F[i] + Fm;
+            break;
+        case MODE_FORWARD:
+            z[2 * i] = y[IV(i)] + p->v_eps;
+            z[2 * i + 1] = 1.0;
+            break;
+        default:
+            z[2 * i] = y[IV(i)] - p->v_eps;
+            z[2 * i + 1] = -1.0;
+            break;
+        }
+    }
+}
+
+/* Mode of a module at rest under force F.  The small force tolerance makes a
+ * root located exactly on F = F+ count as crossed, so an event always switches. */
+static int rest_mode(const Parameters *p, double F) {
+    double Fp = model_F_plus(p), Fm = model_F_minus(p);
+    double tol = 64 * DBL_EPSILON * (Fp + Fm + fabs(F));
+    if (F > Fp - tol) return MODE_FORWARD;
+    if (F < -Fm + tol) return MODE_BACKWARD;
+    return MODE_STUCK;
+}
+
+void model_initialize(Model *model, double t0) {
+    model_set_time_base(model, t0);
+    double F[N_MODULES];
+    model_forces(model, 0.0, model->y, F);
+    for (int i = 0; i < N_MODULES; i++) {
+        double v = model->y[IV(i)];
+        model->mode[i] = v > 0 ? MODE_FORWARD : v < 0 ? MODE_BACKWARD : rest_mode(&model->p, F[i]);
+        model->switches[i] = 0;
+        model->stuck_since[i] = t0;
+        model->time_stuck_done[i] = 0.0;
+        model->slide_x0[i] = model->y[IX(i)];
+        model->W_friction_done[i] = 0.0;
+    }
+}
+
+int model_update_modes(Model *model, double t, double *y, bool *y_changed) {
+    const Parameters *p = &model->p;
+    double F[N_MODULES];
+    model_set_time_base(model, t);
+    model_forces(model, 0.0, y, F);
+    int changed = 0;
+    *y_changed = false;
+    for (int i = 0; i < N_MODULES; i++) {
+        int old = model->mode[i], mode = old;
+        double v = y[IV(i)];
+        /* A sliding module whose velocity has reached rest from its own side is
+         * at rest now (SPEC section 3): this is what guarantees progress. */
+        if (old == MODE_STUCK || old * v <= p->v_eps) mode = rest_mode(p, F[i]);
+        if (mode == old) continue;
+        changed++;
+        model->switches[i]++;
+        if (old == MODE_STUCK) {
+            model->time_stuck_done[i] += t - model->stuck_since[i];
+        } else {
+            model->W_friction_done[i] += friction(model, i, 0.0) * (y[IX(i)] - model->slide_x0[i]);
+        }
+        if (mode == MODE_STUCK) model->stuck_since[i] = t;
+        else model->slide_x0[i] = y[IX(i)];
+        if (v != 0.0) {
+            y[IV(i)] = 0.0;
+            *y_changed = true;
+        }
+        model->mode[i] = mode;
+    }
+    return changed;
+}
+
+void model_outputs(Model *model, Outputs *out) {
+    const Parameters *p = &model->p;
+    const double *y = model->y;
+    double s[N_MODULES], co[N_MODULES];
+    model_set_time_base(model, model->time);
+    excitation_phases(model, 0.0, s, co);
+    spring_forces(p, y, out->F_spring);
+    double dy[N_STATES];
+    model_derivatives(model, 0.0, y, dy);
+    double drive = p->m * p->b * p->omega * p->omega;
+    out->X = out->V = out->W_friction = 0.0;
+    for (int i = 0; i < N_MODULES; i++) {
+        out->F[i] = out->F_spring[i] + drive * s[i];
+        out->R[i] = friction(model, i, out->F[i]);
+        out->xi[i] = p->b * s[i];
+        out->dx[i] = dy[IX(i)];
+        out->dv[i] = dy[IV(i)];
+        out->time_stuck[i] = model->time_stuck_done[i]
+            + (model->mode[i] == MODE_STUCK ? model->time - model->stuck_since[i] : 0.0);
+        out->P_friction[i] = out->R[i] * y[IV(i)];
+        double xi_dot = p->b * p->omega * co[i], xi_ddot = -p->b * p->omega * p->omega * s[i];
+        out->P_actuator[i] = p->m * (dy[IV(i)] + xi_ddot) * xi_dot;
+        double W = model->W_friction_done[i];
+        if (model->mode[i] != MODE_STUCK) W += out->R[i] * (y[IX(i)] - model->slide_x0[i]);
+        out->W_friction += W;
+        out->X += y[IX(i)] / N_MODULES;
+        out->V += y[IV(i)] / N_MODULES;
+        if (i + 1 < N_MODULES) out->eta[i] = y[IX(i + 1)] - y[IX(i)];
+    }
+    out->dW_actuator = dy[IW];
+}

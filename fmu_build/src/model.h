@@ -1,0 +1,118 @@
+/* The VibroDrive model: N bodies on a rough line, joined by springs, each shaking
+ * an internal mass; non-symmetric Coulomb friction with an exact stuck/forward/
+ * backward automaton per module (SPEC sections 1 and 3).
+ *
+ * This file knows nothing about FMI: the FMI 2.0 layer (fmi2.c) and the
+ * co-simulation solver (solver.c) are written against this interface only. */
+#ifndef VIBRODRIVE_MODEL_H
+#define VIBRODRIVE_MODEL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "config.h"
+
+/* Continuous state vector: x[0..N-1], v[0..N-1], W_actuator. */
+#define N_STATES (2 * N_MODULES + 1)
+#define IX(i) (i)
+#define IV(i) (N_MODULES + (i))
+#define IW (2 * N_MODULES)
+
+/* Two event indicators per module (see model_event_indicators). */
+#define N_EVENT_INDICATORS (2 * N_MODULES)
+
+typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
+
+/* Value references.  fmu_build/model_description.py assigns the same numbers
+ * (a test reads every variable through the binary to keep the two in step). */
+enum {
+    VR_M = 1, VR_m = 2, VR_c = 3, VR_b = 4, VR_omega = 5,
+    VR_f_plus = 6, VR_f_minus = 7, VR_g = 8, VR_tolerance = 9, VR_v_eps = 10,
+    VR_N = 11,
+    VR_X = 30, VR_V = 31, VR_W_friction = 32, VR_W_actuator = 33,
+    VR_der_W_actuator = 34,
+    VR_PHI0_BASE = 1000,   /* phi0[i]   = 1000 + i, i = 1..N   */
+    VR_ETA_BASE = 2000,    /* eta[j]    = 2000 + j, j = 1..N-1 */
+    VR_MODULE_STRIDE = 10000 /* module[i].field = 10000 i + field */
+};
+
+enum {
+    MF_x = 1, MF_v = 2, MF_mode = 3, MF_R = 4, MF_F = 5, MF_xi = 6,
+    MF_time_stuck = 7, MF_switches = 8, MF_P_friction = 9, MF_P_actuator = 10,
+    MF_F_spring = 11, MF_der_x = 12, MF_der_v = 13
+};
+
+typedef struct {
+    double M, m, c, b, omega, phi0[N_MODULES];
+    double f_plus, f_minus, g;
+    double tolerance; /* relative tolerance of the co-simulation solver */
+    double v_eps;     /* velocity margin of the rest-arrival indicators */
+} Parameters;
+
+typedef struct {
+    Parameters p;
+
+    /* Time is split into a base and an offset tau: the excitation phases are
+     * reduced modulo 2 pi at the base, so events close together stay resolvable
+     * in tau even when t itself is large (SPEC section 3). */
+    double t_base;
+    double cos_phase[N_MODULES], sin_phase[N_MODULES];
+
+    /* The state the outside world sees (ME: set by the importer; CS: the
+     * solver's state interpolated at the communication point). */
+    double time;
+    double y[N_STATES];
+
+    /* Discrete state of the automaton and bookkeeping for exact outputs. */
+    int mode[N_MODULES];
+    int switches[N_MODULES];
+    double stuck_since[N_MODULES];     /* time the current stuck phase began */
+    double time_stuck_done[N_MODULES]; /* stuck time of finished phases      */
+    double slide_x0[N_MODULES];        /* position where the current slide began */
+    double W_friction_done[N_MODULES]; /* dissipation of finished slides     */
+} Model;
+
+/* Parameters of the paper's example (SPEC section 1, g = 10). */
+void model_default_parameters(Parameters *p);
+
+/* Writes a message naming the first bad parameter into msg and returns false. */
+bool model_check_parameters(const Parameters *p, char *msg, size_t len);
+
+/* Reduce the excitation phases at absolute time t; later calls take tau = t_abs - t. */
+void model_set_time_base(Model *model, double t);
+
+/* Friction limits F+ = (M+m) f+ g and F- = (M+m) f- g. */
+double model_F_plus(const Parameters *p);
+double model_F_minus(const Parameters *p);
+
+/* Resultant force without friction, F_i (SPEC eq. (7)), at t_base + tau. */
+void model_forces(const Model *model, double tau, const double *y, double *F);
+
+/* dy/dt at t_base + tau for the current modes. */
+void model_derivatives(const Model *model, double tau, const double *y, double *dy);
+
+/* Continuous indicators, nonzero away from every switching surface:
+ * stuck:    F_i - F+ and F_i + F-;
+ * forward:  v_i + v_eps and 1;   backward: v_i - v_eps and -1. */
+void model_event_indicators(const Model *model, double tau, const double *y, double *z);
+
+/* Start of a run: modes of modules at rest chosen from F_i(t0) by the rest rule. */
+void model_initialize(Model *model, double t0);
+
+/* The automaton's transitions at absolute time t for state y (which it may change:
+ * a module coming to rest gets v = 0 exactly).  Applies every module's transition
+ * at once, so simultaneous switches are one event.  Returns the number of modules
+ * that changed mode; *y_changed tells whether y was modified. */
+int model_update_modes(Model *model, double t, double *y, bool *y_changed);
+
+/* Outputs computed from the visible state (model->time, model->y). */
+typedef struct {
+    double R[N_MODULES], F[N_MODULES], F_spring[N_MODULES], xi[N_MODULES];
+    double dx[N_MODULES], dv[N_MODULES];
+    double time_stuck[N_MODULES], P_friction[N_MODULES], P_actuator[N_MODULES];
+    double X, V, eta[N_MODULES], W_friction, dW_actuator;
+} Outputs;
+
+void model_outputs(Model *model, Outputs *out);
+
+#endif

@@ -1,0 +1,221 @@
+/* Dormand-Prince 5(4) with dense output and root-finding event location.
+ *
+ * Written here rather than taken from a library because the FMU must be
+ * self-contained C99 with no dependencies; the coefficients are the published
+ * ones of Dormand and Prince (1980) and the continuous extension of Hairer,
+ * Norsett and Wanner, "Solving ODEs I", Sect. II.6. */
+#include "solver.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define TWO_PI 6.283185307179586476925286766559
+#define MAX_EVENTS_AT_INSTANT 1000
+#define ROOT_MAX_ITER 200
+
+static const double
+    c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9,
+    a21 = 1.0 / 5,
+    a31 = 3.0 / 40, a32 = 9.0 / 40,
+    a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9,
+    a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561, a54 = -212.0 / 729,
+    a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+    a65 = -5103.0 / 18656,
+    a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192, a75 = -2187.0 / 6784,
+    a76 = 11.0 / 84,
+    e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
+    e6 = 22.0 / 525, e7 = -1.0 / 40,
+    d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+    d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+    d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
+
+void solver_start(Solver *s, Model *model, double t0) {
+    const Parameters *p = &model->p;
+    memset(s, 0, sizeof *s);
+    s->t = t0;
+    memcpy(s->y, model->y, sizeof s->y);
+    /* Keep steps below an eighth of the fastest period so that, with the four
+     * samples per step in find_event, no brief excursion across a switching
+     * surface goes unseen. */
+    double w = 2.0 * sqrt(p->c / (p->M + p->m));
+    if (fabs(p->omega) > w) w = fabs(p->omega);
+    s->h_max = TWO_PI / w / 8.0;
+    s->h = s->h_max * 1e-2;
+    s->last_event_t = -INFINITY;
+}
+
+static void dense(const Solver *s, double theta, double *y) {
+    double t1 = 1.0 - theta;
+    for (int i = 0; i < N_STATES; i++)
+        y[i] = s->rc[0][i] + theta * (s->rc[1][i] + t1 * (s->rc[2][i] + theta * (s->rc[3][i] + t1 * s->rc[4][i])));
+}
+
+/* An indicator has crossed when it left the sign it had at the start of the
+ * step; reaching zero counts, so the located time is on the switched side. */
+static bool crossed(double z0, double z) {
+    return (z0 > 0 && z <= 0) || (z0 < 0 && z >= 0);
+}
+
+/* Earliest crossing in (0, 1] of the last step (in units of the step), or -1. */
+static double find_event(const Solver *s, const Model *model, const double *z0) {
+    static const double samples[] = {0.25, 0.5, 0.75, 1.0};
+    double y[N_STATES], z[N_EVENT_INDICATORS], za[N_EVENT_INDICATORS];
+    double lo = 0.0;
+    memcpy(za, z0, sizeof za);
+    for (size_t k = 0; k < sizeof samples / sizeof samples[0]; k++) {
+        double hi = samples[k];
+        dense(s, hi, y);
+        model_event_indicators(model, hi * s->h_dense, y, z);
+        double best = -1.0;
+        for (int j = 0; j < N_EVENT_INDICATORS; j++) {
+            if (!crossed(z0[j], z[j])) continue;
+            /* Illinois variant of regula falsi on [a, b], b always on the crossed side */
+            double a = lo, b = hi, fa = za[j], fb = z[j];
+            int side = 0;
+            double tol = fmax(2 * DBL_EPSILON * fabs(s->t_prev), 1e-15 * s->h_dense) / s->h_dense;
+            for (int it = 0; it < ROOT_MAX_ITER && b - a > tol; it++) {
+                double m = (fb != fa) ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+                if (!(m > a && m < b)) m = 0.5 * (a + b);
+                double ym[N_STATES], zm[N_EVENT_INDICATORS];
+                dense(s, m, ym);
+                model_event_indicators(model, m * s->h_dense, ym, zm);
+                if (crossed(z0[j], zm[j])) {
+                    b = m; fb = zm[j];
+                    if (side == -1) fa *= 0.5;
+                    side = -1;
+                } else {
+                    a = m; fa = zm[j];
+                    if (side == 1) fb *= 0.5;
+                    side = 1;
+                }
+            }
+            if (best < 0 || b < best) best = b;
+        }
+        if (best >= 0) return best;
+        lo = hi;
+        memcpy(za, z, sizeof za);
+    }
+    return -1.0;
+}
+
+/* One accepted step from s->t (retrying smaller steps on rejection). */
+static bool step(Solver *s, Model *model, char *msg, size_t len) {
+    const double rtol = model->p.tolerance, atol = model->p.tolerance;
+    double k2[N_STATES], k3[N_STATES], k4[N_STATES], k5[N_STATES], k6[N_STATES], k7[N_STATES];
+    double yt[N_STATES], y1[N_STATES], z0[N_EVENT_INDICATORS];
+    const double *y = s->y, *k1 = s->k1;
+
+    model_set_time_base(model, s->t);
+    if (!s->k1_valid) {
+        model_derivatives(model, 0.0, s->y, s->k1);
+        s->k1_valid = true;
+    }
+    model_event_indicators(model, 0.0, s->y, z0);
+
+    for (;;) {
+        double h = fmin(s->h, s->h_max);
+        if (h < 1e-14 * fmax(1.0, fabs(s->t))) {
+            snprintf(msg, len, "step size %g too small at t = %.17g", h, s->t);
+            return false;
+        }
+        int i;
+        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * a21 * k1[i];
+        model_derivatives(model, c2 * h, yt, k2);
+        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+        model_derivatives(model, c3 * h, yt, k3);
+        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+        model_derivatives(model, c4 * h, yt, k4);
+        for (i = 0; i < N_STATES; i++)
+            yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+        model_derivatives(model, c5 * h, yt, k5);
+        for (i = 0; i < N_STATES; i++)
+            yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
+        model_derivatives(model, h, yt, k6);
+        for (i = 0; i < N_STATES; i++)
+            y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+        model_derivatives(model, h, y1, k7);
+
+        double err = 0.0;
+        for (i = 0; i < N_STATES; i++) {
+            double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
+            double sc = atol + rtol * fmax(fabs(y[i]), fabs(y1[i]));
+            err += (e / sc) * (e / sc);
+        }
+        err = sqrt(err / N_STATES);
+        if (!isfinite(err)) {
+            snprintf(msg, len, "non-finite state at t = %.17g", s->t);
+            return false;
+        }
+        double fac = err > 0 ? 0.9 * pow(err, -0.2) : 5.0;
+        if (err > 1.0) {
+            s->rejected++;
+            s->h = h * fmax(0.2, fmin(1.0, fac));
+            continue;
+        }
+
+        for (i = 0; i < N_STATES; i++) {
+            double dy = y1[i] - y[i], bspl = h * k1[i] - dy;
+            s->rc[0][i] = y[i];
+            s->rc[1][i] = dy;
+            s->rc[2][i] = bspl;
+            s->rc[3][i] = dy - h * k7[i] - bspl;
+            s->rc[4][i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
+        }
+        s->t_prev = s->t;
+        s->h_dense = h;
+        s->dense_valid = true;
+        s->steps++;
+        s->h = h * fmax(0.2, fmin(5.0, fac));
+
+        double theta = find_event(s, model, z0);
+        if (theta >= 0) {
+            dense(s, theta, s->y);
+            s->t = s->t_prev + theta * h;
+            s->k1_valid = false;
+            s->event_pending = true;
+        } else {
+            memcpy(s->y, y1, sizeof y1);
+            memcpy(s->k1, k7, sizeof k7); /* first same as last */
+            s->t = s->t_prev + h;
+        }
+        return true;
+    }
+}
+
+static bool handle_event(Solver *s, Model *model, char *msg, size_t len) {
+    bool y_changed;
+    model_update_modes(model, s->t, s->y, &y_changed);
+    s->event_pending = false;
+    s->k1_valid = false;
+    s->events++;
+    if (s->t - s->last_event_t <= 4 * DBL_EPSILON * fmax(1.0, fabs(s->t))) {
+        if (++s->events_at_instant > MAX_EVENTS_AT_INSTANT) {
+            snprintf(msg, len, "more than %d events at t = %.17g: the mode logic is chattering",
+                     MAX_EVENTS_AT_INSTANT, s->t);
+            return false;
+        }
+    } else {
+        s->events_at_instant = 1;
+    }
+    s->last_event_t = s->t;
+    return true;
+}
+
+bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+    for (;;) {
+        if (s->t > t_end) break;
+        if (s->event_pending && !handle_event(s, model, msg, len)) return false;
+        if (s->t >= t_end) break;
+        if (!step(s, model, msg, len)) return false;
+    }
+    if (s->t == t_end) {
+        memcpy(model->y, s->y, sizeof s->y);
+    } else {
+        /* t_prev <= t_end < t: serve the communication point from the dense output */
+        dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
+    }
+    model->time = t_end;
+    return true;
+}

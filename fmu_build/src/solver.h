@@ -1,0 +1,40 @@
+/* Co-simulation solver: Dormand-Prince 5(4) with its continuous extension, and
+ * state events located by root finding on that dense output.
+ *
+ * The integrator keeps its own step grid, independent of the communication
+ * points: a communication point inside a step is served by interpolation, so
+ * the trajectory does not depend on the communication step size. */
+#ifndef VIBRODRIVE_SOLVER_H
+#define VIBRODRIVE_SOLVER_H
+
+#include <stdbool.h>
+
+#include "model.h"
+
+typedef struct {
+    double t;              /* time of y */
+    double y[N_STATES];
+    double k1[N_STATES];   /* f(t, y), valid unless an event just changed the modes */
+    bool k1_valid;
+    double h;              /* proposed next step */
+    double h_max;
+
+    /* dense output of the last accepted step, valid on [t_prev, t] */
+    double t_prev, h_dense;
+    double rc[5][N_STATES];
+    bool dense_valid;
+
+    bool event_pending;    /* an indicator crossed at t: switch before moving on */
+    double last_event_t;
+    int events_at_instant;
+
+    long steps, rejected, events;
+} Solver;
+
+void solver_start(Solver *s, Model *model, double t0);
+
+/* Advance to t_end and leave the state at t_end in model->time/model->y.
+ * Returns false with a message on failure. */
+bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len);
+
+#endif
