@@ -1,0 +1,131 @@
+"""Driver for the VibroDrive FMU over fmpy.
+
+The FMU is unpacked and instantiated once per `FMUDriver`; each run resets the
+instance and sets new start values.  That reuse is what makes sweeps cheap:
+loading the shared library and parsing the modelDescription happen once.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from ctypes import byref
+from pathlib import Path
+
+import numpy as np
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+from .parameters import Dimensional
+
+FMU_NAME = "VibroDrive_ThreeModuleSystem.fmu"
+
+
+class FMUError(RuntimeError):
+    """An FMI call failed; the message carries what the FMU logged."""
+
+
+def default_fmu_path() -> Path:
+    """$VIBRODRIVE_FMU, else build/VibroDrive_ThreeModuleSystem.fmu of the source tree."""
+    env = os.environ.get("VIBRODRIVE_FMU")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "build" / FMU_NAME
+
+
+class FMUDriver:
+    """One Co-Simulation instance of the FMU, reused for many runs."""
+
+    def __init__(self, fmu_path: str | os.PathLike | None = None):
+        path = Path(fmu_path) if fmu_path else default_fmu_path()
+        if not path.exists():
+            raise FileNotFoundError(f"FMU not found: {path} (build it with `make fmu`)")
+        self.path = path
+        self._unzipdir = extract(str(path))
+        self.model_description = read_model_description(self._unzipdir)
+        self.vr = {v.name: v.valueReference for v in self.model_description.modelVariables}
+        self.types = {v.name: v.type for v in self.model_description.modelVariables}
+        self.messages: list[str] = []
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(self._callbacks))  # formats the variadic C logger call
+        self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
+                              modelIdentifier=self.model_description.coSimulation.modelIdentifier,
+                              instanceName="vibrodrive")
+        self._fmu.instantiate(callbacks=self._callbacks)
+        self._fresh = True
+        self.time = 0.0
+
+    def _log(self, env, instance, status, category, message):
+        self.messages.append(message.decode("utf-8", "replace"))
+
+    def _call(self, what: str, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as e:
+            detail = "; ".join(self.messages[-3:]) or str(e)
+            raise FMUError(f"{what}: {detail}") from None
+
+    def start(self, values: dict[str, float], start_time: float = 0.0) -> None:
+        """Reset the instance, set start values by name and initialize."""
+        self.messages.clear()
+        if not self._fresh:
+            self._call("fmi2Reset", self._fmu.reset)
+        self._fresh = False
+        unknown = [n for n in values if n not in self.vr]
+        if unknown:
+            raise KeyError(f"unknown FMU variable(s): {', '.join(unknown)}")
+        names = list(values)
+        self._call("setting start values", self._fmu.setReal, [self.vr[n] for n in names],
+                   [float(values[n]) for n in names])
+        self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time)
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+        self.time = start_time
+
+    def start_dimensional(self, params: Dimensional, tolerance: float | None = None) -> None:
+        values = params.fmu_values()
+        if tolerance is not None:
+            values["tolerance"] = tolerance
+        self.start(values)
+
+    def advance(self, t: float) -> None:
+        """Advance the co-simulation to time t in one communication step."""
+        if t < self.time:
+            raise ValueError(f"cannot go back in time from {self.time} to {t}")
+        self._call(f"fmi2DoStep to t = {t}", self._fmu.doStep, self.time, t - self.time)
+        self.time = t
+
+    def get(self, names: list[str]) -> np.ndarray:
+        """Current values of the named variables (Reals and Integers) as floats."""
+        reals = [n for n in names if self.types[n] == "Real"]
+        ints = [n for n in names if self.types[n] == "Integer"]
+        out = {}
+        if reals:
+            out.update(zip(reals, self._call("fmi2GetReal", self._fmu.getReal, [self.vr[n] for n in reals])))
+        if ints:
+            out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
+        return np.array([out[n] for n in names], dtype=float)
+
+    def close(self) -> None:
+        if self._fmu is not None:
+            try:
+                self._fmu.freeInstance()
+            finally:
+                self._fmu = None
+                shutil.rmtree(self._unzipdir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass

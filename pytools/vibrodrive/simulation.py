@@ -1,0 +1,139 @@
+"""Runs of the FMU: time histories and the average steady-state velocity.
+
+Everything here takes dimensionless parameters (the paper's units) or a
+dimensional set; dimensionless runs use SPEC section 2's exact mapping, under
+which the FMU's seconds and metres are the dimensionless time and length.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import pandas as pd
+
+from .fmu import FMUDriver
+from .parameters import N_MODULES, Dimensional, Dimensionless, ParameterError
+
+MODULE_FIELDS = ("x", "v", "mode", "R", "F", "xi")
+DEFAULT_OUTPUTS = (["X", "V", "eta[1]", "eta[2]", "W_friction", "W_actuator"]
+                   + [f"module[{i}].{f}" for f in MODULE_FIELDS for i in range(1, N_MODULES + 1)])
+DEFAULT_TOLERANCE = 1e-8
+
+_driver: FMUDriver | None = None
+
+
+def driver() -> FMUDriver:
+    """The process-wide FMU instance, created on first use."""
+    global _driver
+    if _driver is None:
+        _driver = FMUDriver()
+    return _driver
+
+
+def _as_dimensional(params) -> tuple[Dimensional, float]:
+    """The FMU's parameter set and the dimensional seconds per dimensionless time unit."""
+    if isinstance(params, Dimensionless):
+        return params.to_dimensional(), 1.0
+    if isinstance(params, Dimensional):
+        return params, params.time_scale
+    raise TypeError(f"expected Dimensionless or Dimensional parameters, got {type(params).__name__}")
+
+
+def simulate(params, t_end: float, dt: float = 0.05, outputs=DEFAULT_OUTPUTS,
+             tolerance: float = DEFAULT_TOLERANCE, fmu: FMUDriver | None = None) -> pd.DataFrame:
+    """Time history sampled every dt up to t_end (in dimensionless time for a
+    Dimensionless set, seconds for a Dimensional one).  Modes are integers."""
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise ParameterError(f"t_end must be finite and > 0, got {t_end}")
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ParameterError(f"dt must be finite and > 0, got {dt}")
+    fmu = fmu or driver()
+    dim, _ = _as_dimensional(params)
+    fmu.start_dimensional(dim, tolerance)
+    n = int(math.floor(t_end / dt + 1e-9))
+    times = np.arange(n + 1) * dt
+    data = np.empty((n + 1, len(outputs)))
+    data[0] = fmu.get(list(outputs))
+    for k in range(1, n + 1):
+        fmu.advance(times[k])
+        data[k] = fmu.get(list(outputs))
+    frame = pd.DataFrame(data, columns=list(outputs))
+    frame.insert(0, "time", times)
+    for name in outputs:
+        if name.endswith(".mode") or name.endswith(".switches"):
+            frame[name] = frame[name].astype(int)
+    return frame
+
+
+@dataclass
+class SteadyState:
+    """Average steady-state velocity V_s over [t0, t1] and what the modules did there."""
+
+    V: float                     # dimensionless V_s
+    stuck_fraction: tuple        # per module: share of the window spent stuck
+    switches: int                # mode changes of all modules in the window
+    switches_per_module: tuple
+    converged: bool              # the two halves of the window agree
+    V_halves: tuple
+    t0: float
+    t1: float
+    V_mps: float | None = None   # V_s in m/s, for dimensional parameters
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["stuck_fraction"] = list(self.stuck_fraction)
+        d["switches_per_module"] = list(self.switches_per_module)
+        d["V_halves"] = list(self.V_halves)
+        if d["V_mps"] is None:
+            del d["V_mps"]
+        return d
+
+
+def averaging_window(period: float, t_settle: float, periods: int) -> tuple[float, float, float]:
+    """Window start (t_settle rounded up to a whole period), midpoint and end.
+
+    Starting on a whole period puts every window at the same phase of the
+    excitation, so windows of different runs are comparable."""
+    if not (t_settle >= 0 and math.isfinite(t_settle)):
+        raise ParameterError(f"t_settle must be finite and >= 0, got {t_settle}")
+    if int(periods) != periods or periods < 2:
+        raise ParameterError(f"periods must be an integer >= 2, got {periods}")
+    n0 = math.ceil(t_settle / period - 1e-12)
+    t0 = n0 * period
+    return t0, (n0 + periods // 2) * period, (n0 + periods) * period
+
+
+STEADY_OUTPUTS = (["X"] + [f"module[{i}].time_stuck" for i in range(1, N_MODULES + 1)]
+                  + [f"module[{i}].switches" for i in range(1, N_MODULES + 1)])
+
+
+def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
+                 tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = 1e-3,
+                 converge_atol: float = 1e-5, fmu: FMUDriver | None = None) -> SteadyState:
+    """V_s = (X(t1) - X(t0)) / (t1 - t0) over `periods` excitation periods after
+    t_settle (SPEC section 4), both in dimensionless time.  Converged when the
+    two halves of the window give the same V within converge_rtol*|V| + converge_atol."""
+    fmu = fmu or driver()
+    dim, ts = _as_dimensional(params)
+    nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
+    t0, tm, t1 = (t * ts for t in averaging_window(nondim.period, t_settle, periods))
+    fmu.start_dimensional(dim, tolerance)
+    samples = []
+    for t in (t0, tm, t1):
+        fmu.advance(t)
+        samples.append(fmu.get(STEADY_OUTPUTS))
+    a, m, b = samples
+    X = np.array([a[0], m[0], b[0]])
+    V_a, V_b = (X[1] - X[0]) / (tm - t0), (X[2] - X[1]) / (t1 - tm)
+    V_dim = (X[2] - X[0]) / (t1 - t0)
+    # dimensionless velocity unit: L / time unit
+    unit = 1.0 if isinstance(params, Dimensionless) else dim.length_scale() / ts
+    V = V_dim / unit
+    stuck = (b[1:1 + N_MODULES] - a[1:1 + N_MODULES]) / (t1 - t0)
+    sw = (b[1 + N_MODULES:] - a[1 + N_MODULES:]).astype(int)
+    converged = bool(abs(V_a - V_b) / unit <= converge_rtol * abs(V) + converge_atol)
+    return SteadyState(V=float(V), stuck_fraction=tuple(float(s) for s in stuck), switches=int(sw.sum()),
+                       switches_per_module=tuple(int(s) for s in sw), converged=converged,
+                       V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
+                       V_mps=None if isinstance(params, Dimensionless) else float(V_dim))
