@@ -380,9 +380,10 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     INSTANCE(c);
     REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2NewDiscreteStates");
     bool y_changed;
-    model_update_modes(&inst->model, inst->model.time, inst->model.y, &y_changed);
-    /* One pass reaches a fixed point: a module's new mode is the rest rule's
-     * answer for the same force, which the rule gives again. */
+    model_set_time_base(&inst->model, inst->model.time);
+    model_update_modes(&inst->model, 0.0, inst->model.y, &y_changed);
+    /* One pass reaches a fixed point: every module ends inside its new mode's
+     * domain (a new slide starts at v = 0, inside v + v_eps > 0). */
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;

@@ -1,7 +1,6 @@
 /* Equations and mode logic of the VibroDrive chain; see model.h. */
 #include "model.h"
 
-#include <float.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -143,13 +142,10 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
     }
 }
 
-/* Mode of a module at rest under force F.  The small force tolerance makes a
- * root located exactly on F = F+ count as crossed, so an event always switches. */
+/* Mode of a module at rest (stuck, or a slide that has just ended) under force F. */
 static int rest_mode(const Parameters *p, double F) {
-    double Fp = model_F_plus(p), Fm = model_F_minus(p);
-    double tol = 64 * DBL_EPSILON * (Fp + Fm + fabs(F));
-    if (F > Fp - tol) return MODE_FORWARD;
-    if (F < -Fm + tol) return MODE_BACKWARD;
+    if (F > model_F_plus(p)) return MODE_FORWARD;
+    if (F < -model_F_minus(p)) return MODE_BACKWARD;
     return MODE_STUCK;
 }
 
@@ -168,19 +164,47 @@ void model_initialize(Model *model, double t0) {
     }
 }
 
-int model_update_modes(Model *model, double t, double *y, bool *y_changed) {
+bool model_modes_consistent(const Model *model, const double *z) {
+    for (int i = 0; i < N_MODULES; i++) {
+        switch (model->mode[i]) {
+        case MODE_STUCK:
+            if (!(z[2 * i] < 0 && z[2 * i + 1] > 0)) return false;
+            break;
+        case MODE_FORWARD:
+            if (!(z[2 * i] > 0)) return false;
+            break;
+        default:
+            if (!(z[2 * i] < 0)) return false;
+            break;
+        }
+    }
+    return true;
+}
+
+int model_update_modes(Model *model, double tau, double *y, bool *y_changed) {
     const Parameters *p = &model->p;
-    double F[N_MODULES];
-    model_set_time_base(model, t);
-    model_forces(model, 0.0, y, F);
+    const double t = model->t_base + tau;
+    double F[N_MODULES], z[N_EVENT_INDICATORS];
+    model_forces(model, tau, y, F);
+    model_event_indicators(model, tau, y, z);
     int changed = 0;
     *y_changed = false;
     for (int i = 0; i < N_MODULES; i++) {
         int old = model->mode[i], mode = old;
         double v = y[IV(i)];
-        /* A sliding module whose velocity has reached rest from its own side is
-         * at rest now (SPEC section 3): this is what guarantees progress. */
-        if (old == MODE_STUCK || old * v <= p->v_eps) mode = rest_mode(p, F[i]);
+        if (old == MODE_STUCK) {
+            if (z[2 * i] >= 0) mode = MODE_FORWARD;
+            else if (z[2 * i + 1] <= 0) mode = MODE_BACKWARD;
+        } else if (old * v <= p->v_eps) {
+            /* A sliding module whose velocity has reached rest from its own side
+             * is at rest now (SPEC section 3); this is what guarantees progress. */
+            mode = rest_mode(p, F[i]);
+            if (mode == old && old * v < 0) {
+                /* still driven the same way but past rest: restart the slide at rest */
+                y[IV(i)] = 0.0;
+                *y_changed = true;
+            }
+        }
         if (mode == old) continue;
         changed++;
         model->switches[i]++;

@@ -99,11 +99,18 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
 /* Start of a run: modes of modules at rest chosen from F_i(t0) by the rest rule. */
 void model_initialize(Model *model, double t0);
 
-/* The automaton's transitions at absolute time t for state y (which it may change:
- * a module coming to rest gets v = 0 exactly).  Applies every module's transition
- * at once, so simultaneous switches are one event.  Returns the number of modules
- * that changed mode; *y_changed tells whether y was modified. */
-int model_update_modes(Model *model, double t, double *y, bool *y_changed);
+/* True when every module is strictly inside the domain of its mode, as told by
+ * the indicators z: stuck needs z0 < 0 < z1, forward z0 > 0, backward z0 < 0. */
+bool model_modes_consistent(const Model *model, const double *z);
+
+/* The automaton's transitions at t_base + tau for state y (which it may change:
+ * a module coming to rest gets v = 0 exactly).  Decisions use the event
+ * indicators evaluated exactly as the caller evaluated them when it located the
+ * event (same base, same tau), so a located crossing always switches.  Applies
+ * every module's transition at once: simultaneous switches are one event.
+ * Returns the number of modules that changed mode; *y_changed tells whether y
+ * was modified. */
+int model_update_modes(Model *model, double tau, double *y, bool *y_changed);
 
 /* Outputs computed from the visible state (model->time, model->y). */
 typedef struct {

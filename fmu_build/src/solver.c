@@ -100,6 +100,28 @@ static double find_event(const Solver *s, const Model *model, const double *z0) 
     return -1.0;
 }
 
+/* Switch modes at base + tau, evaluated exactly as the root finder evaluated
+ * the crossing (same base, same offset), so that a located crossing switches. */
+static bool handle_event(Solver *s, Model *model, double base, double tau, char *msg, size_t len) {
+    bool y_changed;
+    model_set_time_base(model, base);
+    model_update_modes(model, tau, s->y, &y_changed);
+    s->event_pending = false;
+    s->k1_valid = false;
+    s->events++;
+    if (s->t - s->last_event_t <= 4 * DBL_EPSILON * fmax(1.0, fabs(s->t))) {
+        if (++s->events_at_instant > MAX_EVENTS_AT_INSTANT) {
+            snprintf(msg, len, "more than %d events at t = %.17g: the mode logic is chattering",
+                     MAX_EVENTS_AT_INSTANT, s->t);
+            return false;
+        }
+    } else {
+        s->events_at_instant = 1;
+    }
+    s->last_event_t = s->t;
+    return true;
+}
+
 /* One accepted step from s->t (retrying smaller steps on rejection). */
 static bool step(Solver *s, Model *model, char *msg, size_t len) {
     const double rtol = model->p.tolerance, atol = model->p.tolerance;
@@ -108,11 +130,18 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
     const double *y = s->y, *k1 = s->k1;
 
     model_set_time_base(model, s->t);
+    model_event_indicators(model, 0.0, s->y, z0);
+    /* Re-reducing the phase at the new base can move an indicator that sat
+     * within rounding of zero to the other side; switch such a module now, so
+     * that every step starts with each module inside its mode's domain. */
+    while (!model_modes_consistent(model, z0)) {
+        if (!handle_event(s, model, s->t, 0.0, msg, len)) return false;
+        model_event_indicators(model, 0.0, s->y, z0);
+    }
     if (!s->k1_valid) {
         model_derivatives(model, 0.0, s->y, s->k1);
         s->k1_valid = true;
     }
-    model_event_indicators(model, 0.0, s->y, z0);
 
     for (;;) {
         double h = fmin(s->h, s->h_max);
@@ -172,7 +201,8 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
         double theta = find_event(s, model, z0);
         if (theta >= 0) {
             dense(s, theta, s->y);
-            s->t = s->t_prev + theta * h;
+            s->event_tau = theta * h;
+            s->t = s->t_prev + s->event_tau;
             s->k1_valid = false;
             s->event_pending = true;
         } else {
@@ -184,29 +214,10 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
     }
 }
 
-static bool handle_event(Solver *s, Model *model, char *msg, size_t len) {
-    bool y_changed;
-    model_update_modes(model, s->t, s->y, &y_changed);
-    s->event_pending = false;
-    s->k1_valid = false;
-    s->events++;
-    if (s->t - s->last_event_t <= 4 * DBL_EPSILON * fmax(1.0, fabs(s->t))) {
-        if (++s->events_at_instant > MAX_EVENTS_AT_INSTANT) {
-            snprintf(msg, len, "more than %d events at t = %.17g: the mode logic is chattering",
-                     MAX_EVENTS_AT_INSTANT, s->t);
-            return false;
-        }
-    } else {
-        s->events_at_instant = 1;
-    }
-    s->last_event_t = s->t;
-    return true;
-}
-
 bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
     for (;;) {
         if (s->t > t_end) break;
-        if (s->event_pending && !handle_event(s, model, msg, len)) return false;
+        if (s->event_pending && !handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
         if (s->t >= t_end) break;
         if (!step(s, model, msg, len)) return false;
     }

@@ -25,6 +25,7 @@ typedef struct {
     bool dense_valid;
 
     bool event_pending;    /* an indicator crossed at t: switch before moving on */
+    double event_tau;      /* t - t_prev of that crossing, as the root finder saw it */
     double last_event_t;
     int events_at_instant;
 

@@ -1,0 +1,206 @@
+"""Command-line interface: `vibrodrive steady|simulate|...`.
+
+Every parameter option defaults to the paper's case, so
+`vibrodrive steady --k 0.25 --phi 0 0 3.1 --json` is the paper's optimum.
+Bad input gives one line naming the option and exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from .parameters import PAPER, Dimensional, Dimensionless, ParameterError
+
+DIMENSIONAL_OPTIONS = {"M": "--M", "m": "--m", "c": "--c", "b": "--b", "omega": "--omega",
+                       "f_plus": "--f-plus", "f_minus": "--f-minus", "g": "--g"}
+DIMENSIONLESS_OPTIONS = {"eps": "--eps", "beta": "--beta", "Omega": "--Omega", "k": "--k"}
+
+
+class UsageError(Exception):
+    """Bad command-line input: reported in one line with exit status 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise UsageError(f"{self.prog}: error: {message}")
+
+
+def _option_for(message: str) -> str:
+    """Rewrite a ParameterError message to name the command-line option."""
+    name = message.split(" ", 1)[0]
+    base = name.split("[", 1)[0]
+    option = {**DIMENSIONAL_OPTIONS, **DIMENSIONLESS_OPTIONS, "phi": "--phi", "phi0": "--phi"}.get(base)
+    return f"{option} {message[len(name):].strip()}" if option else message
+
+
+def add_parameter_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("dimensionless parameters (defaults: the paper's case)")
+    g.add_argument("--eps", type=float, help=f"friction parameter epsilon (default {PAPER.eps:.6g})")
+    g.add_argument("--beta", type=float, help=f"excitation parameter beta (default {PAPER.beta:.6g})")
+    g.add_argument("--Omega", type=float, help=f"excitation frequency Omega (default {PAPER.Omega:.6g})")
+    g.add_argument("--k", type=float, help="friction ratio k = f+/f- (default 0.25)")
+    g.add_argument("--phi", type=float, nargs=3, metavar=("PHI10", "PHI20", "PHI30"),
+                   help="initial phases of the internal masses, rad (default 0 0 0)")
+    d = p.add_argument_group("dimensional parameters (instead of the dimensionless ones; SI units)")
+    defaults = Dimensional()
+    for name, option in DIMENSIONAL_OPTIONS.items():
+        d.add_argument(option, dest=f"dim_{name}", type=float,
+                       help=f"default {getattr(defaults, name):g}")
+
+
+def parameters_from(args) -> Dimensionless | Dimensional:
+    dim = {name: getattr(args, f"dim_{name}") for name in DIMENSIONAL_OPTIONS
+           if getattr(args, f"dim_{name}") is not None}
+    nondim = {name: getattr(args, name) for name in DIMENSIONLESS_OPTIONS if getattr(args, name) is not None}
+    if dim and nondim:
+        raise UsageError(f"{args.prog}: error: {DIMENSIONLESS_OPTIONS[next(iter(nondim))]} cannot be combined "
+                         f"with dimensional options like {DIMENSIONAL_OPTIONS[next(iter(dim))]}")
+    try:
+        if dim:
+            if args.phi is not None:
+                dim["phi0"] = tuple(args.phi)
+            return Dimensional(**dim)
+        if args.phi is not None:
+            nondim["phi"] = tuple(args.phi)
+        return Dimensionless(**nondim)
+    except ParameterError as e:
+        raise UsageError(f"{args.prog}: error: {_option_for(str(e))}") from None
+
+
+def _positive(kind):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid {kind.__name__} value: {text!r}") from None
+        if not value > 0 or value != value or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+        return value
+    return parse
+
+
+def _nonnegative(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
+    return value
+
+
+def _periods(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
+    return value
+
+
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--tolerance", type=_positive(float), default=None,
+                   help="relative tolerance of the FMU's solver (default 1e-8)")
+    p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
+
+
+def _driver(args):
+    from .fmu import FMUDriver
+    try:
+        return FMUDriver(args.fmu)
+    except FileNotFoundError as e:
+        raise UsageError(f"{args.prog}: error: --fmu: {e}") from None
+
+
+def cmd_steady(args) -> int:
+    from .simulation import DEFAULT_TOLERANCE, steady_state
+    params = parameters_from(args)
+    fmu = _driver(args)
+    result = steady_state(params, t_settle=args.t_settle, periods=args.periods,
+                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
+    d = result.to_dict()
+    if args.json:
+        d["parameters"] = _describe(params)
+        print(json.dumps(d))
+    else:
+        print(f"V_s = {result.V:.6g} (dimensionless)" + (f" = {result.V_mps:.6g} m/s" if result.V_mps else ""))
+        print("stuck fraction: " + ", ".join(f"module {i + 1}: {s:.4f}" for i, s in enumerate(result.stuck_fraction)))
+        print(f"mode switches in the window: {result.switches} {list(result.switches_per_module)}")
+        print(f"window: t = {result.t0:.6g} .. {result.t1:.6g}; converged: {'yes' if result.converged else 'NO'}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from .simulation import DEFAULT_TOLERANCE, simulate
+    params = parameters_from(args)
+    fmu = _driver(args)
+    frame = simulate(params, t_end=args.t_end, dt=args.dt, tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
+    if args.out == "-":
+        frame.to_csv(sys.stdout, index=False)
+    else:
+        frame.to_csv(args.out, index=False)
+        print(f"wrote {len(frame)} rows to {args.out}", file=sys.stderr)
+    return 0
+
+
+def _describe(params) -> dict:
+    from dataclasses import asdict
+    d = asdict(params)
+    for key in ("phi", "phi0"):
+        if key in d:
+            d[key] = list(d[key])
+    return d
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="vibrodrive", description=__doc__,
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub.required = True
+
+    p = sub.add_parser("steady", help="average steady-state velocity V_s of one point (FMU)",
+                       description="Simulate with the FMU, settle, and average X over whole periods (SPEC section 4).")
+    add_parameter_options(p)
+    p.add_argument("--t-settle", type=_nonnegative, default=1500.0,
+                   help="dimensionless settling time before the window (default 1500)")
+    p.add_argument("--periods", type=_periods, default=20, help="excitation periods averaged over (default 20)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_run_options(p)
+    p.set_defaults(func=cmd_steady)
+
+    p = sub.add_parser("simulate", help="time history of one run as CSV (FMU)",
+                       description="Simulate with the FMU and write positions, velocities, modes and forces as CSV.")
+    add_parameter_options(p)
+    p.add_argument("--t-end", type=_positive(float), default=200.0,
+                   help="end time (dimensionless, or s with dimensional parameters; default 200)")
+    p.add_argument("--dt", type=_positive(float), default=0.05, help="sampling interval (default 0.05)")
+    p.add_argument("--out", default="-", help="CSV file to write (default: standard output)")
+    add_run_options(p)
+    p.set_defaults(func=cmd_simulate)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        args.prog = f"vibrodrive {args.command}"
+        return args.func(args)
+    except UsageError as e:
+        print(str(e), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("vibrodrive: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # an FMU failure, a file that cannot be written, ...
+        from .fmu import FMUError
+        if isinstance(e, (FMUError, OSError)):
+            print(f"vibrodrive: error: {e}", file=sys.stderr)
+            return 1
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())
