@@ -26,7 +26,7 @@ MODULE_FIELDS = {"x": 1, "v": 2, "mode": 3, "R": 4, "F": 5, "xi": 6, "time_stuck
                  "der(x)": 12, "der(v)": 13}
 
 UNITS = {  # unit name -> SI base-unit exponents for <UnitDefinitions>
-    "kg": dict(kg=1), "m": dict(m=1), "s": dict(s=1), "m/s": dict(m=1, s=-1),
+    "1": dict(), "kg": dict(kg=1), "m": dict(m=1), "s": dict(s=1), "m/s": dict(m=1, s=-1),
     "m/s2": dict(m=1, s=-2), "N": dict(kg=1, m=1, s=-2), "N/m": dict(kg=1, s=-2),
     "J": dict(kg=1, m=2, s=-2), "W": dict(kg=1, m=2, s=-3), "rad": dict(rad=1),
     "rad/s": dict(rad=1, s=-1),
@@ -68,30 +68,30 @@ def variables(n_modules: int) -> list[Variable]:
     vs = [
         param("M", 1, 1.0, "kg", "mass of each module's body"),
         param("m", 2, 0.3, "kg", "internal mass of each module"),
-        param("c", 3, 130.0, "N/m", "stiffness of the springs between neighbouring bodies"),
-        param("b", 4, 1.0, "m", "amplitude of the internal-mass motion"),
-        param("omega", 5, 11.0, "rad/s", "angular frequency of the internal-mass motion"),
-        param("f_plus", 6, 0.1, None, "friction coefficient for sliding forward"),
-        param("f_minus", 7, 0.4, None, "friction coefficient for sliding backward"),
+        param("c", 3, 130.0, "N/m", "spring stiffness between neighbouring bodies"),
+        param("b", 4, 1.0, "m", "amplitude of internal-mass motion"),
+        param("omega", 5, 11.0, "rad/s", "excitation angular frequency"),
+        param("f_plus", 6, 0.1, "1", "forward friction coefficient"),
+        param("f_minus", 7, 0.4, "1", "backward friction coefficient"),
         param("g", 8, 10.0, "m/s2", "gravitational acceleration (10 reproduces the paper's eps = 0.0213)"),
-        param("tolerance", 9, 1e-8, None,
+        param("tolerance", 9, 1e-8, "1",
               "relative tolerance of the FMU's co-simulation solver; not used by Modelica tools"),
-        param("v_eps", 10, 1e-10, "m/s", "velocity margin of the rest-arrival event indicators"),
+        param("v_eps", 10, 1e-10, "m/s", "velocity margin of the rest-arrival event indicators; unused in Modelica"),
         Variable("N", 11, "number of modules in the chain", type="Integer", causality="local",
                  variability="constant", initial="exact", start=n_modules),
     ]
-    vs += [param(f"phi0[{i}]", VR_PHI0_BASE + i, 0.0, "rad", f"initial phase of internal mass {i}")
+    vs += [param(f"phi0[{i}]", VR_PHI0_BASE + i, 0.0, "rad", "initial phase of each internal mass")
            for i in range(1, n_modules + 1)]
     vs += [
         out("X", 30, "position of the centre of mass of the bodies", "m"),
         out("V", 31, "velocity of the centre of mass of the bodies", "m/s"),
-        out("W_friction", 32, "cumulative energy dissipated by friction", "J"),
-        Variable("W_actuator", 33, "cumulative work of the drives on the internal masses",
+        out("W_friction", 32, "cumulative friction dissipation", "J"),
+        Variable("W_actuator", 33, "cumulative actuator work",
                  causality="output", initial="exact", start=0.0, unit="J"),
         Variable("der(W_actuator)", 34, "power of the drives on the internal masses", unit="W",
                  derivative_of="W_actuator"),
     ]
-    vs += [out(f"eta[{j}]", VR_ETA_BASE + j, f"elongation of spring {j}, x[{j + 1}] - x[{j}]", "m")
+    vs += [out(f"eta[{j}]", VR_ETA_BASE + j, "spring elongation, eta[j] = module[j+1].x - module[j].x", "m")
            for j in range(1, n_modules)]
     for i in range(1, n_modules + 1):
         p = f"module[{i}]."
@@ -110,10 +110,10 @@ def variables(n_modules: int) -> list[Variable]:
             out(p + "time_stuck", vr("time_stuck"), "cumulative time the module has been stuck", "s"),
             out(p + "switches", vr("switches"), "number of mode changes so far", type="Integer",
                 variability="discrete"),
-            out(p + "P_friction", vr("P_friction"), "power dissipated by friction", "W"),
+            out(p + "P_friction", vr("P_friction"), "power dissipated by friction, R*v", "W"),
             out(p + "P_actuator", vr("P_actuator"),
-                "power of the drive on the internal mass relative to the body", "W"),
-            out(p + "F_spring", vr("F_spring"), "force of the neighbouring springs on the body", "N"),
+                "power the drive delivers to the internal mass relative to the body", "W"),
+            out(p + "F_spring", vr("F_spring"), "resultant of the spring forces of the neighbouring bodies on this body", "N"),
             Variable(f"der({p}x)", vr("der(x)"), "derivative of the body position", unit="m/s",
                      derivative_of=p + "x"),
             Variable(f"der({p}v)", vr("der(v)"), "acceleration of the body", unit="m/s2",
@@ -148,7 +148,7 @@ def model_description(n_modules: int) -> str:
             description=f"Fang and Xu (2012) vibration-driven chain of {n_modules} modules with "
                         "non-symmetric Coulomb friction and exact stick-slip",
             generationTool="VibroDrive fmu_build", variableNamingConvention="structured",
-            numberOfEventIndicators=2 * n_modules) + ">",
+            numberOfEventIndicators=3 * n_modules) + ">",
         f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </ModelExchange>",
@@ -159,7 +159,8 @@ def model_description(n_modules: int) -> str:
         "  <UnitDefinitions>",
     ]
     for unit, base in UNITS.items():
-        lines.append(f'    <Unit name="{unit}"><BaseUnit {_attrs(**base)}/></Unit>')
+        lines.append(f'    <Unit name="{unit}"><BaseUnit {_attrs(**base)}/></Unit>' if base
+                     else f'    <Unit name="{unit}"/>')
     lines += ["  </UnitDefinitions>",
               '  <DefaultExperiment startTime="0.0" stopTime="200.0" tolerance="1e-08"/>',
               "  <ModelVariables>"]

@@ -435,9 +435,12 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
     INSTANCE(c);
-    if (nz != N_EVENT_INDICATORS || !z) return fail(inst, "%s", "fmi2GetEventIndicators: wrong number");
+    if (nz != N_FMU_EVENT_INDICATORS || !z) return fail(inst, "%s", "fmi2GetEventIndicators: wrong number");
+    double dz[N_EVENT_INDICATORS];
     model_set_time_base(&inst->model, inst->model.time);
     model_event_indicators(&inst->model, 0.0, inst->model.y, z);
+    model_event_indicator_rates(&inst->model, 0.0, inst->model.y, dz);
+    for (int i = 0; i < N_MODULES; i++) z[N_EVENT_INDICATORS + i] = dz[2 * i];
     return fmi2OK;
 }
 

@@ -142,6 +142,26 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
     }
 }
 
+void model_event_indicator_rates(const Model *model, double tau, const double *y, double *dz) {
+    const Parameters *p = &model->p;
+    double s[N_MODULES], co[N_MODULES], dy[N_STATES];
+    excitation_phases(model, tau, s, co);
+    model_derivatives(model, tau, y, dy);
+    double drive_rate = p->m * p->b * p->omega * p->omega * p->omega;
+    for (int i = 0; i < N_MODULES; i++) {
+        if (model->mode[i] == MODE_STUCK) {
+            /* dF_i/dt: the springs see the neighbours' velocities */
+            double dF = drive_rate * co[i];
+            if (i + 1 < N_MODULES) dF += p->c * (dy[IX(i + 1)] - dy[IX(i)]);
+            if (i > 0) dF -= p->c * (dy[IX(i)] - dy[IX(i - 1)]);
+            dz[2 * i] = dz[2 * i + 1] = dF;
+        } else {
+            dz[2 * i] = dy[IV(i)];
+            dz[2 * i + 1] = 0.0;
+        }
+    }
+}
+
 /* Mode of a module at rest (stuck, or a slide that has just ended) under force F. */
 static int rest_mode(const Parameters *p, double F) {
     if (F > model_F_plus(p)) return MODE_FORWARD;

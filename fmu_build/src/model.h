@@ -18,8 +18,13 @@
 #define IV(i) (N_MODULES + (i))
 #define IW (2 * N_MODULES)
 
-/* Two event indicators per module (see model_event_indicators). */
+/* Two switching indicators per module (see model_event_indicators).  Model
+ * Exchange exposes one more per module, the rate of the first: an importer that
+ * compares signs at step ends then stops at every extremum, so between two
+ * events each indicator is monotone and a brief crossing cannot hide inside a
+ * step.  The co-simulation solver finds those extrema itself. */
 #define N_EVENT_INDICATORS (2 * N_MODULES)
+#define N_FMU_EVENT_INDICATORS (3 * N_MODULES)
 
 typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
 
@@ -95,6 +100,11 @@ void model_derivatives(const Model *model, double tau, const double *y, double *
  * stuck:    F_i - F+ and F_i + F-;
  * forward:  v_i + v_eps and 1;   backward: v_i - v_eps and -1. */
 void model_event_indicators(const Model *model, double tau, const double *y, double *z);
+
+/* Time derivatives of the indicators at t_base + tau; the co-simulation solver
+ * uses them to find an indicator's extremum inside a step, where a brief
+ * crossing and return would be invisible to a sign test at sample points. */
+void model_event_indicator_rates(const Model *model, double tau, const double *y, double *dz);
 
 /* Start of a run: modes of modules at rest chosen from F_i(t0) by the rest rule. */
 void model_initialize(Model *model, double t0);

@@ -36,9 +36,8 @@ void solver_start(Solver *s, Model *model, double t0) {
     memset(s, 0, sizeof *s);
     s->t = t0;
     memcpy(s->y, model->y, sizeof s->y);
-    /* Keep steps below an eighth of the fastest period so that, with the four
-     * samples per step in find_event, no brief excursion across a switching
-     * surface goes unseen. */
+    /* Keep steps below an eighth of the fastest period, so that each quarter
+     * step that find_event examines holds at most one extremum of an indicator. */
     double w = 2.0 * sqrt(p->c / (p->M + p->m));
     if (fabs(p->omega) > w) w = fabs(p->omega);
     s->h_max = TWO_PI / w / 8.0;
@@ -58,44 +57,69 @@ static bool crossed(double z0, double z) {
     return (z0 > 0 && z <= 0) || (z0 < 0 && z >= 0);
 }
 
-/* Earliest crossing in (0, 1] of the last step (in units of the step), or -1. */
+/* Illinois variant of regula falsi for a root of g in [a, b], where g(a) has the
+ * sign of ref and g(b) has crossed; returns a point on the crossed side within
+ * tol of the root.  g is indicator j (rate = false) or its rate (rate = true). */
+static double illinois(const Solver *s, const Model *model, int j, bool rate, double ref,
+                       double a, double fa, double b, double fb, double tol) {
+    double y[N_STATES], z[N_EVENT_INDICATORS];
+    int side = 0;
+    for (int it = 0; it < ROOT_MAX_ITER && b - a > tol; it++) {
+        double m = (fb != fa) ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
+        if (!(m > a && m < b)) m = 0.5 * (a + b);
+        dense(s, m, y);
+        if (rate) model_event_indicator_rates(model, m * s->h_dense, y, z);
+        else model_event_indicators(model, m * s->h_dense, y, z);
+        if (crossed(ref, z[j])) {
+            b = m; fb = z[j];
+            if (side == -1) fa *= 0.5;
+            side = -1;
+        } else {
+            a = m; fa = z[j];
+            if (side == 1) fb *= 0.5;
+            side = 1;
+        }
+    }
+    return b;
+}
+
+/* Earliest crossing in (0, 1] of the last step (in units of the step), or -1.
+ * Each quarter of the step is tested for a sign change of every indicator and,
+ * where the indicator turns back toward zero inside the quarter, at its
+ * extremum too: a brief excursion across a surface is a real switch. */
 static double find_event(const Solver *s, const Model *model, const double *z0) {
     static const double samples[] = {0.25, 0.5, 0.75, 1.0};
     double y[N_STATES], z[N_EVENT_INDICATORS], za[N_EVENT_INDICATORS];
+    double dz[N_EVENT_INDICATORS], dza[N_EVENT_INDICATORS];
+    double tol = fmax(2 * DBL_EPSILON * fabs(s->t_prev), 1e-15 * s->h_dense) / s->h_dense;
     double lo = 0.0;
     memcpy(za, z0, sizeof za);
+    dense(s, 0.0, y);
+    model_event_indicator_rates(model, 0.0, y, dza);
     for (size_t k = 0; k < sizeof samples / sizeof samples[0]; k++) {
         double hi = samples[k];
         dense(s, hi, y);
         model_event_indicators(model, hi * s->h_dense, y, z);
+        model_event_indicator_rates(model, hi * s->h_dense, y, dz);
         double best = -1.0;
         for (int j = 0; j < N_EVENT_INDICATORS; j++) {
-            if (!crossed(z0[j], z[j])) continue;
-            /* Illinois variant of regula falsi on [a, b], b always on the crossed side */
-            double a = lo, b = hi, fa = za[j], fb = z[j];
-            int side = 0;
-            double tol = fmax(2 * DBL_EPSILON * fabs(s->t_prev), 1e-15 * s->h_dense) / s->h_dense;
-            for (int it = 0; it < ROOT_MAX_ITER && b - a > tol; it++) {
-                double m = (fb != fa) ? b - fb * (b - a) / (fb - fa) : 0.5 * (a + b);
-                if (!(m > a && m < b)) m = 0.5 * (a + b);
-                double ym[N_STATES], zm[N_EVENT_INDICATORS];
-                dense(s, m, ym);
-                model_event_indicators(model, m * s->h_dense, ym, zm);
-                if (crossed(z0[j], zm[j])) {
-                    b = m; fb = zm[j];
-                    if (side == -1) fa *= 0.5;
-                    side = -1;
-                } else {
-                    a = m; fa = zm[j];
-                    if (side == 1) fb *= 0.5;
-                    side = 1;
-                }
+            double b = -1.0;
+            if (crossed(z0[j], z[j])) {
+                b = illinois(s, model, j, false, z0[j], lo, za[j], hi, z[j], tol);
+            } else if ((z0[j] > 0 && dza[j] < 0 && dz[j] > 0) || (z0[j] < 0 && dza[j] > 0 && dz[j] < 0)) {
+                /* an extremum toward zero lies inside: find it, look whether it crossed */
+                double e = illinois(s, model, j, true, dza[j], lo, dza[j], hi, dz[j], tol);
+                double ye[N_STATES], ze[N_EVENT_INDICATORS];
+                dense(s, e, ye);
+                model_event_indicators(model, e * s->h_dense, ye, ze);
+                if (crossed(z0[j], ze[j])) b = illinois(s, model, j, false, z0[j], lo, za[j], e, ze[j], tol);
             }
-            if (best < 0 || b < best) best = b;
+            if (b >= 0 && (best < 0 || b < best)) best = b;
         }
         if (best >= 0) return best;
         lo = hi;
         memcpy(za, z, sizeof za);
+        memcpy(dza, dz, sizeof dza);
     }
     return -1.0;
 }

@@ -1,0 +1,21 @@
+"""Shared fixtures: the built FMU and one driver instance for the whole session."""
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_PATH = ROOT / "build" / "VibroDrive_ThreeModuleSystem.fmu"
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    if not FMU_PATH.exists():
+        pytest.fail(f"{FMU_PATH} is missing: run `make fmu` (make test builds it)")
+    return FMU_PATH
+
+
+@pytest.fixture(scope="session")
+def fmu(fmu_path):
+    from vibrodrive.fmu import FMUDriver
+    with FMUDriver(fmu_path) as driver:
+        yield driver
