@@ -1,0 +1,207 @@
+"""Tests of vibrodrive.averaging (SPEC §5): closed-form averages against direct quadrature
+of the exact right-hand sides (35)/(36), the paper's optimum, resonance, validity, Fig. 2a."""
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from vibrodrive import averaging as av
+
+PAPER = dict(eps=0.021273, beta=5.76923, Omega=1.1)
+SQ2 = np.sqrt(2.0)
+
+
+def ansatz_positions(t, a, th, V, eps, beta, Om, phi, cm=False):
+    """x_i(t) from (30), (31) and (20) written out independently of the module."""
+    ph = [Om * t + f for f in phi]
+    y1 = a * np.sin(Om * t + th)
+    y20 = eps * beta * Om**2 * (np.sin(ph[0]) + np.sin(ph[2]) - 2 * np.sin(ph[1])) \
+        / (SQ2 * (Om**2 - 3))
+    e1, e2 = (y1 + y20) / SQ2, (y1 - y20) / SQ2
+    X = V * t - (eps * beta / 3) * sum(np.sin(p) for p in ph) * cm   # ripple from (32)
+    return np.array([X - (2 * e1 + e2) / 3, X + (e1 - e2) / 3, X + (e1 + 2 * e2) / 3])
+
+
+def ansatz_velocities(t, *args, h=1e-6):
+    return (ansatz_positions(t + h, *args) - ansatz_positions(t - h, *args)) / (2 * h)
+
+
+def direct_averages(a, th, V, eps, beta, Om, k, phi, cm=False, n=2**18):
+    """Midpoint-rule average over one period of the full right-hand sides (35) and (32)."""
+    T = 2 * np.pi / Om
+    t = (np.arange(n) + 0.5) * T / n
+    v = ansatz_velocities(t, a, th, V, eps, beta, Om, phi, cm)
+    r = np.where(v > 0, k, -1.0)
+    sig = (Om**2 - 1) / eps
+    bo2, p1, p3 = beta * Om**2, phi[0], phi[2]
+    c, sn = np.cos(Om * t + th), np.sin(Om * t + th)
+    fa = (2 * c * (r[0] - r[2]) + bo2 * (np.sin(p3 - th) - np.sin(p1 - th))
+          + bo2 * (np.sin(2 * Om * t + p3 + th) - np.sin(2 * Om * t + p1 + th))
+          + SQ2 * a * sig * np.sin(2 * Om * t + 2 * th)) / (2 * SQ2 * Om)
+    fth = (-2 * sn * (r[0] - r[2]) - bo2 * (np.cos(p3 - th) - np.cos(p1 - th))
+           + bo2 * (np.cos(2 * Om * t + p3 + th) - np.cos(2 * Om * t + p1 + th))
+           + SQ2 * a * sig * np.cos(2 * Om * t + 2 * th) - SQ2 * a * sig) / (2 * SQ2 * a * Om)
+    fv = (bo2 * sum(np.sin(Om * t + f) for f in phi) - r.sum(axis=0)) / 3
+    return (np.array([fa.mean(), fth.mean(), fv.mean()]), r.mean(axis=1),
+            (c * r).mean(axis=1), (sn * r).mean(axis=1))
+
+
+def random_cases(n=50, seed=12345):
+    rng = np.random.default_rng(seed)
+    cases = []
+    for i in range(n):
+        eps = rng.uniform(0.01, 0.3)
+        beta, Om, k = rng.uniform(1, 10), rng.uniform(0.8, 1.5), rng.uniform(0, 1)
+        phi = tuple(rng.uniform(0, 2 * np.pi, 3))
+        a, th = rng.uniform(0.02, 2.0), rng.uniform(0, 2 * np.pi)
+        C, S = av.velocity_coefficients(a, th, eps, beta, Om, phi)
+        rho = np.hypot(C, S)
+        # V spread over all of Table 1's ranges, including |V| > rho_i
+        V = rng.choice(rho) * rng.uniform(-1.6, 1.6) if i % 5 else 1.3 * rho.max() * rng.choice([-1, 1])
+        cases.append((a, th, V, eps, beta, Om, k, phi, rho))
+    return cases
+
+
+CASES = random_cases()
+
+
+def test_cases_cover_all_velocity_ranges():
+    above = sum(any(c[2] >= r for r in c[8]) for c in CASES)
+    below = sum(any(c[2] <= -r for r in c[8]) for c in CASES)
+    inside = sum(all(abs(c[2]) < r for r in c[8]) for c in CASES)
+    assert above >= 5 and below >= 5 and inside >= 5
+
+
+@pytest.mark.parametrize("case", CASES, ids=[f"c{i}" for i in range(len(CASES))])
+def test_closed_form_matches_quadrature(case):
+    a, th, V, eps, beta, Om, k, phi, _ = case
+    cm = CASES.index(case) % 3 == 2        # every third case with the V ripple option
+    f_num, r_num, c_num, s_num = direct_averages(a, th, V, eps, beta, Om, k, phi, cm)
+    mr, mc, ms = av.averages(a, th, V, eps, beta, Om, k, phi, cm)
+    tol = 1e-4   # midpoint rule on a step function: error ~ (jumps) * h / T ~ 1e-5
+    np.testing.assert_allclose(mr, r_num, atol=tol)
+    np.testing.assert_allclose(mc, c_num, atol=tol)
+    np.testing.assert_allclose(ms, s_num, atol=tol)
+    p = av.Params(eps, beta, Om, k, phi, cm)
+    np.testing.assert_allclose(av.fbar(a, th, V, p), f_num, atol=tol * (1 + 1 / a))
+
+
+def test_velocity_coefficients_match_derivative_of_positions():
+    for a, th, V, eps, beta, Om, k, phi, _ in CASES[:10]:
+        t = np.linspace(0, 20, 57)
+        C, S = av.velocity_coefficients(a, th, eps, beta, Om, phi)
+        v = V + C[:, None] * np.cos(Om * t) + S[:, None] * np.sin(Om * t)
+        np.testing.assert_allclose(v, ansatz_velocities(t, a, th, V, eps, beta, Om, phi),
+                                   atol=1e-7)
+
+
+def test_paper_optimum_stable_near_045():
+    res = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1))
+    assert res.valid and not res.diverged
+    stable = res.stable_solutions()
+    assert len(stable) == 1
+    s = stable[0]
+    assert abs(s.V - 0.45) < 0.02          # averaging gives 0.4543, paper's simulation 0.45
+    assert s.modules == ("alternating", "forward", "alternating")   # situation II, (44)
+    assert np.all(np.abs(av.fbar(s.a, s.theta, s.V, res.params)) < 1e-8)
+    json.dumps(res.to_dict())
+
+
+def test_stability_flag_agrees_with_slow_flow():
+    """Integrate the averaged equations from a perturbed start: a stable root attracts."""
+    res = av.solve(**PAPER, k=0.25, phi=(1.0, 0.0, 3.0))
+    s = res.solutions[0]
+    assert s.stable
+    y0 = np.array([s.a, s.theta, s.V]) + [0.05, 0.1, -0.03]
+    sol = solve_ivp(lambda t, y: av.fbar(y[0], y[1], y[2], res.params), (0, 60), y0,
+                    rtol=1e-9, atol=1e-11)
+    np.testing.assert_allclose(sol.y[:, -1], [s.a, s.theta, s.V], atol=1e-4)
+    assert np.max(np.real(s.eigenvalues)) < 0
+
+
+@pytest.mark.parametrize("Omega", [1.0, 1.0005, 0.9995])
+def test_resonance_reports_divergence(Omega):
+    res = av.solve(eps=PAPER["eps"], beta=PAPER["beta"], Omega=Omega, k=0.25, phi=(0, 0, 3.1))
+    assert res.diverged and not res.valid
+    assert res.solutions == []
+    assert "diverge" in res.message
+    json.dumps(res.to_dict())
+
+
+def test_off_resonance_not_divergent():
+    res = av.solve(eps=PAPER["eps"], beta=PAPER["beta"], Omega=1.05, k=0.25, phi=(0, 0, 3.1))
+    assert not res.diverged and res.solutions
+
+
+def test_validity_flags():
+    ok = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1))
+    assert ok.valid and ok.validity["conditions_21"]
+    assert abs(ok.validity["y10_max"] - 1.0) < 1e-3      # the paper's choice of L (25)
+    same = av.solve(**PAPER, k=0.25, phi=(3.0, 0.0, 3.0))  # phi10 = phi30: |y10|max = 0
+    assert same.validity["y10_max"] < 1e-12
+    assert not same.validity["y10_O1"] and not same.valid
+    assert same.solutions == [] and "no steady-state" in same.message
+    near = av.validity(av.Params(**PAPER, k=0.25, phi=(2.9, 0.0, 3.0)))
+    assert not near["y10_O1"]                                # |y10|max ~ 0.05
+    big_eps = av.validity(av.Params(0.2, 5.76923, 1.1, 0.25, (0, 0, 3.1)))
+    assert not big_eps["eps_small"] and big_eps["beta_Omega2_O1"]
+    big_b = av.validity(av.Params(0.021273, 50.0, 1.1, 0.25, (0, 0, 3.1)))
+    assert not big_b["beta_Omega2_O1"] and not big_b["conditions_21"]
+
+
+def test_fig2a_line_peaks_near_antiphase():
+    f1 = np.linspace(0, 2 * np.pi, 128, endpoint=False)
+    phi = np.column_stack([f1, np.zeros_like(f1), np.full_like(f1, 3.0)])
+    line = av.solve_line(**PAPER, k=0.25, phi=phi)
+    V = np.array([max((s.V for s in r.stable_solutions()), default=np.nan) for r in line])
+    i = np.nanargmax(V)
+    dist = abs(np.angle(np.exp(1j * (f1[i] - (3.0 + np.pi)))))
+    assert dist < 0.2, f1[i]                   # |phi10 - phi30| ~ pi
+    assert 0.42 < V[i] < 0.48
+    j = np.argmin(abs(f1 - 3.0))
+    assert np.isnan(V[j]) or V[j] < 0.2 * V[i]   # little left near phi10 = phi30
+    # the line solver agrees with point-by-point solves
+    for m in (0, 40, 95):
+        r = av.solve(**PAPER, k=0.25, phi=phi[m])
+        assert [round(s.V, 7) for s in r.solutions] == [round(s.V, 7) for s in line[m].solutions]
+
+
+def test_eta_from_averaging_consistent_with_velocities():
+    res = av.solve(**PAPER, k=0.25, phi=(1.0, 0.0, 3.0))
+    s, p = res.solutions[0], res.params
+    t = np.linspace(0, 30, 301)
+    e1, e2 = av.eta_from_averaging(s, p, t)
+    np.testing.assert_allclose((e1 + e2) / SQ2, s.a * np.sin(p.Omega * t + s.theta), atol=1e-12)
+    h = 1e-6
+    de1 = (np.array(av.eta_from_averaging(s.to_dict(), p.to_dict(), t + h))
+           - np.array(av.eta_from_averaging(s, p, t - h))) / (2 * h)
+    C, S = av.velocity_coefficients(s.a, s.theta, p.eps, p.beta, p.Omega, p.phi)
+    cs, sn = np.cos(p.Omega * t), np.sin(p.Omega * t)
+    np.testing.assert_allclose(de1[0], (C[1] - C[0]) * cs + (S[1] - S[0]) * sn, atol=1e-7)
+    np.testing.assert_allclose(de1[1], (C[2] - C[1]) * cs + (S[2] - S[1]) * sn, atol=1e-7)
+
+
+def test_centre_is_not_reported_stable():
+    """Modules 1 and 3 always sliding forward: no friction in f_a, f_theta -> a centre."""
+    res = av.solve(0.08, 5.0, 1.2, 0.1, (3.1, 6.0, 3.3))
+    s = res.solutions[0]
+    assert s.modules == ("forward", "alternating", "forward")
+    assert abs(np.max(np.real(s.eigenvalues))) < 1e-6 and not s.stable
+    y0 = np.array([s.a, s.theta, s.V]) + [1e-2, 0.0, 0.0]
+    sol = solve_ivp(lambda t, y: av.fbar(y[0], y[1], y[2], res.params), (0, 40), y0,
+                    rtol=1e-10, atol=1e-12, dense_output=True)
+    d = [np.hypot(sol.sol(t)[0] - s.a, s.a * (sol.sol(t)[1] - s.theta)) for t in (20, 30, 40)]
+    assert min(d) > 3e-3                # the perturbation neither decays nor is damped
+
+
+def test_cm_oscillation_option_region_c():
+    """k = 0.75 near |phi10 - phi30| = pi: the V ripple (same order as rho_2) matters.
+    Reference simulation gives V_s ~ 0.012 at phi10 = 0 (module 2 partly stuck)."""
+    plain = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0))
+    ripple = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0), cm_oscillation=True)
+    assert plain.params.cm_oscillation is False and ripple.params.cm_oscillation is True
+    v0, v1 = plain.stable_solutions()[0].V, ripple.stable_solutions()[0].V
+    assert 0.03 < v0 < 0.037 and 0.008 < v1 < 0.014
+    line = av.solve_line(**PAPER, k=0.75, phi=[(0.0, 0.0, 3.0)], cm_oscillation=True)
+    assert abs(line[0].solutions[0].V - v1) < 1e-9
