@@ -145,6 +145,38 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _dimensionless(args) -> Dimensionless:
+    params = parameters_from(args)
+    if isinstance(params, Dimensional):
+        try:
+            params = params.to_dimensionless()
+        except ParameterError as e:
+            raise UsageError(f"{args.prog}: error: {_option_for(str(e))}") from None
+    return params
+
+
+def cmd_average(args) -> int:
+    from .averaging import solve
+    p = _dimensionless(args)
+    result = solve(p.eps, p.beta, p.Omega, p.k, p.phi, cm_oscillation=args.cm_oscillation)
+    d = result.to_dict()
+    if args.json:
+        print(json.dumps(d))
+        return 0
+    print(f"averaging at eps={p.eps:.6g} beta={p.beta:.6g} Omega={p.Omega:.6g} k={p.k:.6g} "
+          f"phi=({', '.join(f'{x:.6g}' for x in p.phi)})")
+    if not result.solutions:
+        print("no solution" + (f": {result.message}" if result.message else ""))
+    for s in result.solutions:
+        eig = ", ".join(f"{e.real:.3g}{e.imag:+.3g}j" for e in s.eigenvalues)
+        print(f"  V_s = {s.V:.6g}  a = {s.a:.6g}  theta = {s.theta:.6g}  "
+              f"{'stable' if s.stable else 'unstable'}  eigenvalues [{eig}]")
+    v = result.validity
+    print(f"validity: eps = {v['eps']:.4g}, beta*Omega^2 = {v['beta_Omega2']:.4g}, "
+          f"|y10|max = {v['y10_max']:.4g}: conditions (21) {'hold' if v['conditions_21'] else 'FAIL'}")
+    return 0
+
+
 def _describe(params) -> dict:
     from dataclasses import asdict
     d = asdict(params)
@@ -179,6 +211,14 @@ def build_parser() -> Parser:
     p.add_argument("--out", default="-", help="CSV file to write (default: standard output)")
     add_run_options(p)
     p.set_defaults(func=cmd_simulate)
+    p = sub.add_parser("average", help="steady state predicted by the averaging method (Sect. 3)",
+                       description="All solutions (a, theta, V) of the averaged equations, their stability, "
+                                   "and the validity conditions (21) of the approximation.")
+    add_parameter_options(p)
+    p.add_argument("--cm-oscillation", action="store_true",
+                   help="include the forced ripple of the centre-of-mass velocity in the ansatz (not in the paper)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_average)
     return parser
 
 
