@@ -272,3 +272,20 @@ def test_cli_simulate_writes_csv(tmp_path):
     frame = pd.read_csv(out)
     assert len(frame) == 41 and frame["time"].iloc[-1] == 20.0
     assert {"X", "V", "module[2].mode", "module[1].R"} <= set(frame.columns)
+
+
+def test_chain_length_is_a_build_flag(tmp_path):
+    """N_MODULES = 5: a valid FMU whose five modules, driven in phase, move as one body."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "five.fmu"
+    subprocess.run([sys.executable, str(root / "fmu_build" / "build.py"), "--modules", "5", "--out", str(out)],
+                   check=True, capture_output=True, timeout=120)
+    assert validate_fmu(str(out)) == []
+    md = read_model_description(str(out))
+    assert md.numberOfEventIndicators == 15 and len(md.derivatives) == 11
+    values = {f"phi0[{i}]": 0.7 for i in range(1, 6)}
+    r = simulate_fmu(str(out), start_values=values, stop_time=5.0, output_interval=0.1,
+                     output=[f"module[{i}].x" for i in range(1, 6)] + ["eta[4]"])
+    assert np.all(r["eta[4]"] == 0)
+    assert np.all(r["module[1].x"] == r["module[5].x"]) and np.abs(r["module[3].x"]).max() > 0

@@ -178,40 +178,44 @@ static bool before_init(const Instance *inst) {
     return inst->state == ST_INSTANTIATED || inst->state == ST_INITIALIZATION;
 }
 
-/* Address of a settable Real, or NULL. */
-static double *parameter_address(Instance *inst, fmi2ValueReference vr, const char **name) {
+/* Address of a settable Real, or NULL; its name goes to buf (for messages). */
+static double *parameter_address(Instance *inst, fmi2ValueReference vr, char *buf, size_t len) {
     Parameters *p = &inst->model.p;
-    static char buf[48];
-    *name = buf;
+    const char *fixed = NULL;
+    double *addr = NULL;
     switch (vr) {
-    case VR_M: *name = "M"; return &p->M;
-    case VR_m: *name = "m"; return &p->m;
-    case VR_c: *name = "c"; return &p->c;
-    case VR_b: *name = "b"; return &p->b;
-    case VR_omega: *name = "omega"; return &p->omega;
-    case VR_f_plus: *name = "f_plus"; return &p->f_plus;
-    case VR_f_minus: *name = "f_minus"; return &p->f_minus;
-    case VR_g: *name = "g"; return &p->g;
-    case VR_tolerance: *name = "tolerance"; return &p->tolerance;
-    case VR_v_eps: *name = "v_eps"; return &p->v_eps;
-    case VR_W_actuator: *name = "W_actuator"; return &inst->model.y[IW];
+    case VR_M: fixed = "M"; addr = &p->M; break;
+    case VR_m: fixed = "m"; addr = &p->m; break;
+    case VR_c: fixed = "c"; addr = &p->c; break;
+    case VR_b: fixed = "b"; addr = &p->b; break;
+    case VR_omega: fixed = "omega"; addr = &p->omega; break;
+    case VR_f_plus: fixed = "f_plus"; addr = &p->f_plus; break;
+    case VR_f_minus: fixed = "f_minus"; addr = &p->f_minus; break;
+    case VR_g: fixed = "g"; addr = &p->g; break;
+    case VR_tolerance: fixed = "tolerance"; addr = &p->tolerance; break;
+    case VR_v_eps: fixed = "v_eps"; addr = &p->v_eps; break;
+    case VR_W_actuator: fixed = "W_actuator"; addr = &inst->model.y[IW]; break;
     default: break;
     }
+    if (fixed) {
+        snprintf(buf, len, "%s", fixed);
+        return addr;
+    }
     if (vr > VR_PHI0_BASE && vr <= VR_PHI0_BASE + N_MODULES) {
-        snprintf(buf, sizeof buf, "phi0[%u]", vr - VR_PHI0_BASE);
+        snprintf(buf, len, "phi0[%u]", vr - VR_PHI0_BASE);
         return &p->phi0[vr - VR_PHI0_BASE - 1];
     }
     unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
     if (i >= 1 && i <= N_MODULES && (f == MF_x || f == MF_v)) {
-        snprintf(buf, sizeof buf, "module[%u].%s", i, f == MF_x ? "x" : "v");
+        snprintf(buf, len, "module[%u].%s", i, f == MF_x ? "x" : "v");
         return &inst->model.y[f == MF_x ? IX(i - 1) : IV(i - 1)];
     }
     return NULL;
 }
 
 static bool get_real(Instance *inst, fmi2ValueReference vr, const Outputs *o, double *value) {
-    const char *name;
-    double *addr = parameter_address(inst, vr, &name);
+    char name[48];
+    double *addr = parameter_address(inst, vr, name, sizeof name);
     if (addr) {
         *value = *addr;
         return true;
@@ -262,8 +266,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     INSTANCE(c);
     if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2SetReal: null array");
     for (size_t k = 0; k < nvr; k++) {
-        const char *name;
-        double *addr = parameter_address(inst, vr[k], &name);
+        char name[48];
+        double *addr = parameter_address(inst, vr[k], name, sizeof name);
         if (!addr) {
             logmsg(inst, fmi2Error, "logStatusError", "fmi2SetReal: value reference %u is not settable", vr[k]);
             return fmi2Error;
