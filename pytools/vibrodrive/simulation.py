@@ -137,3 +137,32 @@ def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
                        switches_per_module=tuple(int(s) for s in sw), converged=converged,
                        V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
                        V_mps=None if isinstance(params, Dimensionless) else float(V_dim))
+
+
+def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
+                                rtol: float = 1e-10, samples_per_period: int = 8,
+                                fmu_path=None) -> SteadyState:
+    """The same measurement through the FMU's Model Exchange interface, integrated
+    by fmpy with SUNDIALS CVode: an independent integrator and event loop, used to
+    cross-check the co-simulation solver."""
+    from fmpy import simulate_fmu
+    from .fmu import default_fmu_path
+
+    t0, tm, t1 = averaging_window(params.period, t_settle, periods)
+    result = simulate_fmu(str(fmu_path or default_fmu_path()), fmi_type="ModelExchange", solver="CVode",
+                          start_values=params.to_dimensional().fmu_values(), stop_time=t1,
+                          relative_tolerance=rtol, output_interval=params.period / samples_per_period,
+                          output=list(STEADY_OUTPUTS))
+    time = result["time"]
+
+    def at(name, t):
+        return float(np.interp(t, time, result[name]))
+
+    X = [at("X", t) for t in (t0, tm, t1)]
+    stuck = tuple((at(f"module[{i}].time_stuck", t1) - at(f"module[{i}].time_stuck", t0)) / (t1 - t0)
+                  for i in range(1, N_MODULES + 1))
+    sw = tuple(int(round(at(f"module[{i}].switches", t1) - at(f"module[{i}].switches", t0)))
+               for i in range(1, N_MODULES + 1))
+    V_a, V_b, V = (X[1] - X[0]) / (tm - t0), (X[2] - X[1]) / (t1 - tm), (X[2] - X[0]) / (t1 - t0)
+    return SteadyState(V=V, stuck_fraction=stuck, switches=sum(sw), switches_per_module=sw,
+                       converged=abs(V_a - V_b) <= 1e-3 * abs(V) + 1e-5, V_halves=(V_a, V_b), t0=t0, t1=t1)
