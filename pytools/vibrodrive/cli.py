@@ -177,6 +177,57 @@ def cmd_average(args) -> int:
     return 0
 
 
+def _line_spec(text: str):
+    """NAME=START:STOP:COUNT, inclusive of both ends like numpy.linspace."""
+    import numpy as np
+    from .compare import LINE_NAMES
+    try:
+        name, spec = text.split("=", 1)
+        start, stop, count = spec.split(":")
+        start, stop, count = float(start), float(stop), int(count)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected NAME=START:STOP:COUNT, got {text!r}") from None
+    if name not in LINE_NAMES:
+        raise argparse.ArgumentTypeError(f"NAME must be one of {', '.join(LINE_NAMES)}, got {name!r}")
+    if count < 1 or not (np.isfinite(start) and np.isfinite(stop)):
+        raise argparse.ArgumentTypeError(f"need finite START, STOP and COUNT >= 1, got {text!r}")
+    return name, np.linspace(start, stop, count)
+
+
+def cmd_compare(args) -> int:
+    import math
+
+    from .compare import compare_line, compare_point, format_table
+    p = _dimensionless(args)
+    fmu = _driver(args)
+    if args.line:
+        name, values = args.line
+        from tqdm import tqdm
+        with tqdm(total=len(values), desc="compare", unit="pt",
+                  disable=args.quiet or not sys.stderr.isatty()) as bar:
+            frame = compare_line(p, name, values, t_settle=args.t_settle, periods=args.periods, fmu=fmu,
+                                 cm_oscillation=args.cm_oscillation, progress=bar.update)
+        if args.json:
+            rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
+                    for r in frame.to_dict(orient="records")]
+            print(json.dumps({"line": name, "points": rows}, default=_jsonable, allow_nan=False))
+        else:
+            print(format_table(frame))
+        return 0
+    d = compare_point(p, t_settle=args.t_settle, periods=args.periods, fmu=fmu, cm_oscillation=args.cm_oscillation)
+    print(json.dumps(d, default=_jsonable, allow_nan=False) if args.json else format_table(d))
+    return 0
+
+
+def _jsonable(value):
+    import numpy as np
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (np.ndarray, tuple)):
+        return list(value)
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
 def _describe(params) -> dict:
     from dataclasses import asdict
     d = asdict(params)
@@ -219,6 +270,22 @@ def build_parser() -> Parser:
                    help="include the forced ripple of the centre-of-mass velocity in the ansatz (not in the paper)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_average)
+
+    p = sub.add_parser("compare", help="averaging prediction beside the FMU's V_s, with stick-slip mechanism",
+                       description="For a point, or a one-parameter line, the averaging V_s beside the simulated one, "
+                                   "the relative error, stuck fractions and the mechanism (SPEC section 6) that "
+                                   "explains a discrepancy.")
+    add_parameter_options(p)
+    p.add_argument("--line", type=_line_spec, metavar="NAME=START:STOP:COUNT",
+                   help="a one-parameter line instead of a point (NAME: phi10, phi20, phi30, k, Omega, eps, beta)")
+    p.add_argument("--t-settle", type=_nonnegative, default=1500.0, help="dimensionless settling time (default 1500)")
+    p.add_argument("--periods", type=_periods, default=20, help="excitation periods averaged over (default 20)")
+    p.add_argument("--cm-oscillation", action="store_true",
+                   help="include the forced ripple of the centre-of-mass velocity in the averaging ansatz")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(p)
+    p.set_defaults(func=cmd_compare)
     return parser
 
 
