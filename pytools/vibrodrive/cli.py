@@ -286,6 +286,9 @@ def build_parser() -> Parser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(p)
     p.set_defaults(func=cmd_compare)
+
+    from . import cli_sweep
+    cli_sweep.add_parser(sub)
     return parser
 
 

@@ -1,0 +1,174 @@
+"""`vibrodrive sweep`: V_s (FMU) and the averaging prediction over a grid or a table.
+
+    vibrodrive sweep --set k=0.25 --set phi20=0 --set phi30=3 \\
+        --grid phi10=0:6.2832:128 --out results/sweeps/fig2a.parquet
+
+--grid NAME=START:STOP:COUNT is numpy.linspace (both ends included); several
+--grid options make a product grid, the first varying slowest.  --table CSV gives
+the points explicitly instead (one column per parameter).  Parameters given
+nowhere take the paper's defaults.  Restarting a killed sweep with the same --out
+computes only the missing points.  Points that fail are reported in the `error`
+column and counted in the summary; they do not change the exit status.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from .cli import Parser, UsageError
+
+PROG = "vibrodrive sweep"
+
+
+def _fail(message: str):
+    raise UsageError(f"{PROG}: error: {message}")
+
+
+def _name(option: str, name: str) -> str:
+    from .sweep import PARAMETERS
+    if name not in PARAMETERS:
+        _fail(f"{option}: unknown parameter {name!r} (choose from {', '.join(PARAMETERS)})")
+    return name
+
+
+def _number(option: str, text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        _fail(f"{option}: {what} is not a number: {text!r}")
+
+
+def parse_set(text: str) -> tuple[str, float]:
+    """NAME=VALUE -> (name, value)."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        _fail(f"--set: expected NAME=VALUE, got {text!r}")
+    return _name("--set", name.strip()), _number("--set", value.strip(), f"value of {name.strip()}")
+
+
+def parse_grid(text: str) -> tuple[str, np.ndarray]:
+    """NAME=START:STOP:COUNT -> (name, numpy.linspace(START, STOP, COUNT))."""
+    name, sep, spec = text.partition("=")
+    fields = spec.split(":")
+    if not sep or not name.strip() or len(fields) != 3:
+        _fail(f"--grid: expected NAME=START:STOP:COUNT, got {text!r}")
+    name = _name("--grid", name.strip())
+    start, stop = (_number("--grid", f.strip(), w) for f, w in zip(fields[:2], ("START", "STOP")))
+    try:
+        count = int(fields[2].strip())
+    except ValueError:
+        _fail(f"--grid: COUNT must be an integer, got {fields[2]!r} in {text!r}")
+    if count < 1:
+        _fail(f"--grid: COUNT must be >= 1, got {count} in {text!r}")
+    return name, np.linspace(start, stop, count)
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
+    return value
+
+
+def table_from(args):
+    """The sweep's points from --set, --grid and --table."""
+    import pandas as pd
+    from .sweep import complete, grid
+    fixed, axes = {}, {}
+    for text in args.set or []:
+        name, value = parse_set(text)
+        if name in fixed:
+            _fail(f"--set: {name} given twice")
+        fixed[name] = value
+    for text in args.grid or []:
+        name, values = parse_grid(text)
+        if name in axes or name in fixed:
+            _fail(f"--grid: {name} given twice (or also in --set)")
+        axes[name] = values
+    if args.table is None:
+        return grid(fixed, axes)
+    if axes:
+        _fail("--grid cannot be combined with --table")
+    try:
+        table = pd.read_csv(args.table)
+    except (OSError, ValueError) as e:
+        _fail(f"--table: cannot read {args.table}: {e}")
+    for column in table.columns:
+        _name("--table", column)
+        if column in fixed:
+            _fail(f"--set: {column} is also a column of --table")
+    for name, value in fixed.items():
+        table[name] = value
+    try:
+        return complete(table)
+    except ValueError as e:
+        _fail(f"--table: {e}")
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+    if args.serial and (args.scheduler or args.workers):
+        _fail("--serial cannot be combined with --scheduler or --workers")
+    if args.scheduler and args.workers:
+        _fail("--workers cannot be combined with --scheduler (the cluster has its own workers)")
+    table = table_from(args)
+    executor = "serial" if args.serial else "dask" if args.scheduler else "processes"
+    try:
+        result = run_sweep(table, out=args.out, executor=executor, workers=args.workers,
+                           scheduler=args.scheduler, quiet=args.quiet, fmu_path=args.fmu,
+                           chunk_size=args.chunk_size)
+    except FileNotFoundError as e:
+        _fail(f"--fmu: {e}")
+    failed = result["error"].notna()
+    print(f"{len(result)} points ({result.attrs['computed']} computed, {result.attrs['reused']} reused "
+          f"from earlier runs), {int(failed.sum())} failed; wrote {args.out}")
+    if failed.any():
+        print(f"first failure: {result.loc[failed.idxmax(), 'error']}", file=sys.stderr)
+    return 0
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser("sweep", help="V_s and the averaging prediction over a parameter grid (Parquet)",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="fix a parameter (phi10 phi20 phi30 k Omega eps beta t_settle periods); repeatable")
+    p.add_argument("--grid", action="append", metavar="NAME=START:STOP:COUNT",
+                   help="sweep a parameter over numpy.linspace(START, STOP, COUNT); repeatable (product)")
+    p.add_argument("--table", metavar="CSV", help="explicit points: a CSV file with one column per parameter")
+    p.add_argument("--out", required=True, help="Parquet file to write (parts are kept beside it while running)")
+    p.add_argument("--workers", type=_workers, help="local worker processes (default: all cores)")
+    p.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--serial", action="store_true", help="run in this process")
+    p.add_argument("--chunk-size", type=_workers, help="points per task (default: about 8 tasks per worker)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
+    p.set_defaults(func=cmd_sweep)
+    return p
+
+
+def build_parser() -> Parser:
+    """A stand-alone `vibrodrive` parser with only this command (for tests and `python -m`)."""
+    parser = Parser(prog="vibrodrive")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub.required = True
+    add_parser(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        args.prog = f"vibrodrive {args.command}"
+        return args.func(args)
+    except UsageError as e:
+        print(str(e), file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,342 @@
+"""Parameter sweeps: V_s from the FMU and the averaging prediction at many points.
+
+A sweep is a table with one row per point and one column per parameter (the CLI
+names in PARAMETERS; missing ones take the paper's defaults).  Points run in
+chunks -- in this process, in local processes, or on a Dask cluster -- and each
+worker process keeps its FMU instance (keyed by the FMU's SHA-256) for all its
+points: unpacking and instantiating costs far more than one ~5 ms run.
+
+Persistence, for out = results/sweeps/fig2a.parquet:
+  fig2a.parquet.parts/part-<ns>-<pid>.parquet  one per finished chunk
+  fig2a.parquet                                the whole table, written at the end,
+                                               after which the parts are removed
+Every file is written under a temporary name and renamed, so a kill at any instant
+leaves only whole files.  A (re)start reads both and computes only the points
+missing from them; a point is identified by its parameter values, and results of
+another FMU (its hash is in the Parquet metadata) are not reused.  The final file
+holds exactly the points of the latest table.  One sweep per `out` at a time.
+
+A point that fails in the worker (ParameterError, FMUError, ...) is a result: its
+message goes to `error` and is persisted.  A worker that dies (segfault, lost Dask
+worker) is not the points' fault: they get an error row in the returned table but
+are not persisted, so a restart retries them.
+
+V_averaging is V of the asymptotically stable solution of the averaged equations
+(averaging.solve at that point alone, so it does not depend on the chunking); when
+several are stable, the largest V (the fastest forward motion the system can settle
+into); NaN when none is (or the amplitude diverges), whether or not (21) holds.
+"""
+from __future__ import annotations
+
+import atexit
+import hashlib
+import itertools
+import math
+import os
+import shutil
+import sys
+import tempfile
+import threading
+import time
+import warnings
+from contextlib import closing
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .parameters import PAPER
+
+PARAMETERS = {"phi10": 0.0, "phi20": 0.0, "phi30": 0.0, "k": 0.25, "Omega": PAPER.Omega,
+              "eps": PAPER.eps, "beta": PAPER.beta, "t_settle": 1500.0, "periods": 20.0}
+RESULTS = ["V", "stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3", "switches",
+           "converged", "V_averaging", "seconds", "error"]
+EXECUTORS = ("serial", "processes", "dask")
+_META = b"vibrodrive.fmu_sha256"
+
+
+def _check_names(names, what="parameter"):
+    unknown = [n for n in names if n not in PARAMETERS]
+    if unknown:
+        raise ValueError(f"unknown {what}(s) {', '.join(map(repr, unknown))}; "
+                         f"choose from {', '.join(PARAMETERS)}")
+
+
+def grid(fixed: dict, axes: dict) -> pd.DataFrame:
+    """Product grid over `axes` (the first axis varies slowest); `fixed` and the
+    defaults fill the other parameters.  One float column per parameter."""
+    _check_names(list(fixed) + list(axes))
+    both = set(fixed) & set(axes)
+    if both:
+        raise ValueError(f"parameter(s) both fixed and swept: {', '.join(sorted(both))}")
+    values = [np.asarray(v, dtype=float).ravel() for v in axes.values()]
+    rows = list(itertools.product(*values)) if axes else [()]
+    table = pd.DataFrame(rows, columns=list(axes), dtype=float)
+    for name, value in fixed.items():
+        table[name] = float(value)
+    return complete(table)
+
+
+def complete(table: pd.DataFrame) -> pd.DataFrame:
+    """The table with every parameter column (defaults filled), as floats, in PARAMETERS order."""
+    _check_names(table.columns, "column")
+    out = pd.DataFrame(index=range(len(table)))
+    for name, default in PARAMETERS.items():
+        try:
+            out[name] = pd.to_numeric(table[name]).to_numpy(dtype=float) if name in table else float(default)
+        except (ValueError, TypeError) as e:
+            raise ValueError(f"column {name!r} is not numeric: {e}") from None
+    return out
+
+
+def _key(values) -> tuple:
+    # repr of a Python float keeps every bit (and spells NaN the same each time)
+    return tuple(repr(float(v)) for v in values)
+
+
+def _keys(table: pd.DataFrame) -> list:
+    return [_key(row) for row in table[list(PARAMETERS)].itertuples(index=False)]
+
+
+# ---- worker side: one FMU file per process, drivers reused for every point ----
+
+_FMU_FILES: dict = {}     # sha256 -> local path of the FMU in this process
+_IDLE: dict = {}          # sha256 -> drivers not in use (one per thread that needed one)
+_LOCK = threading.Lock()  # Dask runs tasks in threads; a driver serves one at a time
+
+
+def _install(sha: str, path: str | None = None, data: bytes | None = None) -> None:
+    """Make the FMU known in this process (writing `data` to a private temp dir,
+    removed at exit) and instantiate one driver now, before the first chunk."""
+    from .fmu import FMUDriver
+    if not os.path.exists(_FMU_FILES.get(sha, "")):
+        if data is not None:
+            folder = tempfile.mkdtemp(prefix="vibrodrive-fmu-")
+            atexit.register(shutil.rmtree, folder, ignore_errors=True)
+            path = os.path.join(folder, f"{sha[:16]}.fmu")
+            with open(path, "wb") as f:
+                f.write(data)
+        _FMU_FILES[sha] = str(path)
+    with _LOCK:
+        if not _IDLE.get(sha):
+            _IDLE[sha] = [FMUDriver(_FMU_FILES[sha])]
+
+
+def _point(p: dict, driver) -> dict:
+    from .averaging import solve
+    from .parameters import Dimensionless
+    from .simulation import steady_state
+    start = time.perf_counter()
+    row = {name: math.nan for name in RESULTS[:4]}
+    row.update(switches=None, converged=None, V_averaging=math.nan, error=None)
+    try:
+        params = Dimensionless(eps=p["eps"], beta=p["beta"], Omega=p["Omega"], k=p["k"],
+                               phi=(p["phi10"], p["phi20"], p["phi30"]))
+        periods = int(p["periods"]) if float(p["periods"]).is_integer() else p["periods"]
+        s = steady_state(params, t_settle=p["t_settle"], periods=periods, fmu=driver)
+        row.update(V=s.V, switches=s.switches, converged=s.converged,
+                   **{f"stuck_fraction_{i + 1}": f for i, f in enumerate(s.stuck_fraction)})
+    except Exception as e:
+        row["error"] = f"{type(e).__name__}: {e}"
+    if row["error"] is None:
+        try:
+            res = solve(params.eps, params.beta, params.Omega, params.k, params.phi)
+            stable = [s.V for s in res.solutions if s.stable]
+            row["V_averaging"] = max(stable) if stable else math.nan
+        except Exception as e:
+            row["error"] = f"averaging: {type(e).__name__}: {e}"
+    row["seconds"] = time.perf_counter() - start
+    return row
+
+
+def _run_chunk(sha: str, points: list) -> list:
+    from .fmu import FMUDriver, FMUError
+    with _LOCK:
+        idle = _IDLE.setdefault(sha, [])
+        driver = idle.pop() if idle else None
+    rows = []
+    for p in points:
+        driver = driver or FMUDriver(_FMU_FILES[sha])
+        rows.append(_point(p, driver))
+        if (rows[-1]["error"] or "").startswith(FMUError.__name__):
+            driver.close()   # an instance that failed may be in any state: start afresh
+            driver = None
+    if driver is not None:
+        with _LOCK:
+            _IDLE[sha].append(driver)
+    return rows
+
+
+def _plugin_class():
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class FMUPlugin(WorkerPlugin):
+        """Ships the FMU's bytes to every Dask worker (also ones that join later), so
+        workers need no shared file system: each writes its own copy."""
+
+        def __init__(self, sha: str, data: bytes):
+            self.sha, self.data, self.name = sha, data, f"vibrodrive-fmu-{sha[:16]}"
+
+        def setup(self, worker):
+            _install(self.sha, data=self.data)
+
+    FMUPlugin.__qualname__ = "FMUPlugin"   # importable as vibrodrive.sweep.FMUPlugin
+    return FMUPlugin
+
+
+def __getattr__(name):
+    # FMUPlugin is made on first use, so that serial runs and local worker processes
+    # do not import distributed (a quarter of a second); pickle finds it here by name
+    if name == "FMUPlugin":
+        globals()[name] = _plugin_class()
+        return globals()[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+# ---- client side ----
+
+def _fmu_file(fmu_path) -> tuple[Path, bytes, str]:
+    from .fmu import default_fmu_path
+    path = Path(fmu_path) if fmu_path else default_fmu_path()
+    if not path.exists():
+        raise FileNotFoundError(f"FMU not found: {path} (build it with `make fmu`)")
+    data = path.read_bytes()
+    return path, data, hashlib.sha256(data).hexdigest()
+
+
+def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode()})
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)   # atomic: readers see the old file or the whole new one
+
+
+def _frame(rows: list, points: list) -> pd.DataFrame:
+    import pyarrow as pa
+    frame = pd.DataFrame(points, columns=list(PARAMETERS)).astype(float)
+    res = pd.DataFrame(rows, columns=RESULTS)
+    res["switches"] = res["switches"].astype("Int64")
+    res["converged"] = res["converged"].astype("boolean")
+    # through Arrow, so the returned table has exactly the dtypes read_parquet gives;
+    # `error` is a string column even when every point succeeded
+    table = pa.Table.from_pandas(pd.concat([frame, res], axis=1), preserve_index=False)
+    i = table.schema.get_field_index("error")
+    return table.set_column(i, "error", table["error"].cast(pa.string())).to_pandas()
+
+
+def _load_done(out: Path, parts: Path, sha: str) -> dict:
+    """Finished points of earlier runs: key -> result row."""
+    import pyarrow.parquet as pq
+    files = sorted(parts.glob("part-*.parquet")) if parts.is_dir() else []
+    # files being written when a run was killed
+    for tmp in [*out.parent.glob(f".{out.name}.*.tmp"), *(parts.glob(".*.tmp") if parts.is_dir() else [])]:
+        tmp.unlink(missing_ok=True)
+    done, stale = {}, 0
+    for f in ([out] if out.exists() else []) + files:
+        try:
+            table = pq.read_table(f)
+        except Exception as e:   # e.g. truncated by a crash of the machine: recompute its points
+            warnings.warn(f"ignoring unreadable {f}: {e}")
+            continue
+        if (table.schema.metadata or {}).get(_META, b"").decode() != sha:
+            stale += 1
+            continue
+        frame = table.to_pandas()
+        done.update(zip(_keys(frame), frame[RESULTS].to_dict("records")))
+    if stale:
+        warnings.warn(f"{stale} earlier result file(s) under {out} came from a different FMU; recomputing")
+    return done
+
+
+def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
+    """Run `points` in chunks; yield (chunk, rows, persist) as chunks finish.  The
+    pool or cluster connection lives for the whole sweep, not per chunk."""
+    client = pool = None
+    try:
+        if executor == "dask":
+            from distributed import Client, as_completed
+            client = Client(scheduler)
+            client.register_plugin(sys.modules[__name__].FMUPlugin(sha, data))
+            workers = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
+        elif executor == "processes":
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+            workers = workers or os.cpu_count()
+        # ~8 tasks per worker balance the load; the cap bounds what a kill can lose
+        size = chunk_size or max(1, min(64, math.ceil(len(points) / (8 * (workers or 1)))))
+        chunks = [points[i:i + size] for i in range(0, len(points), size)]
+        if executor == "serial" or not chunks:
+            _install(sha, path=str(path))
+            for c in chunks:
+                yield c, _run_chunk(sha, c), True
+            return
+        if executor == "processes":
+            import multiprocessing
+            # spawn: the parent may run threads (tqdm, Dask), which fork does not survive
+            pool = ProcessPoolExecutor(min(workers, len(chunks)), multiprocessing.get_context("spawn"),
+                                       initializer=_install, initargs=(sha, str(path)))
+            futures = {pool.submit(_run_chunk, sha, c): c for c in chunks}
+        else:
+            futures = {client.submit(_run_chunk, sha, c, pure=False): c for c in chunks}
+        for f in as_completed(futures):
+            try:
+                rows, persist = f.result(), True
+            except Exception as e:   # the worker died: not the points' fault, so not persisted
+                row = {name: math.nan for name in RESULTS}
+                row.update(switches=None, converged=None, error=f"worker failed: {type(e).__name__}: {e}")
+                rows, persist = [dict(row) for _ in futures[f]], False
+            yield futures[f], rows, persist
+    finally:
+        if pool:
+            pool.shutdown(cancel_futures=True)
+        if client:
+            client.close()
+
+
+def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", workers: int | None = None,
+              scheduler: str | None = None, quiet: bool = False, fmu_path=None,
+              chunk_size: int | None = None) -> pd.DataFrame:
+    """Run every point of `table`; the full result table in the input order.
+
+    executor: "serial", "processes" (`workers` local processes, default all cores)
+    or "dask" (given `scheduler`, e.g. "tcp://host:8786"; implied by it).
+    attrs: "computed" points run now, "reused" taken from `out`, "lost" with a dead worker.
+    Local processes are spawned, so a script using them needs `if __name__ == "__main__":`."""
+    from tqdm import tqdm
+    executor = "dask" if scheduler else executor
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+    if executor == "dask" and not scheduler:
+        raise ValueError("the dask executor needs a scheduler address")
+    table = complete(table)
+    path, data, sha = _fmu_file(fmu_path)
+    keys = _keys(table)
+    out = Path(out) if out is not None else None
+    parts = out.with_name(out.name + ".parts") if out else None
+    results = _load_done(out, parts, sha) if out else {}
+    reused = sum(k in results for k in set(keys))
+    todo = {k: p for k, p in zip(keys, table.to_dict("records")) if k not in results}
+    if out:
+        parts.mkdir(parents=True, exist_ok=True)
+    lost = 0   # points whose worker died: in the returned table, never on disk
+    bar = tqdm(total=len(todo), desc="sweep", unit="pt", file=sys.stderr, smoothing=0.1,
+               disable=quiet or not sys.stderr.isatty())
+    with bar, closing(_execute(executor, list(todo.values()), sha, path, data, workers, scheduler,
+                               chunk_size)) as runs:
+        for points, rows, persist in runs:
+            results.update(zip((_key(p[n] for n in PARAMETERS) for p in points), rows))
+            if persist and out:
+                _write(_frame(rows, points), parts / f"part-{time.time_ns()}-{os.getpid()}.parquet", sha)
+            lost += 0 if persist else len(points)
+            bar.update(len(points))
+    result = _frame([results[k] for k in keys], table.to_dict("records"))
+    if out and lost:
+        warnings.warn(f"{lost} point(s) lost with their worker; the parts under {parts} are kept: "
+                      "run the sweep again to retry them")
+    elif out:
+        _write(result, out, sha)
+        shutil.rmtree(parts, ignore_errors=True)   # only now: the consolidated file holds them
+    result.attrs.update(computed=len(todo), reused=reused, lost=lost)
+    return result
