@@ -90,7 +90,80 @@ def bench_averaging(quick: bool) -> list[str]:
     ]
 
 
-SECTIONS = [bench_steady, bench_averaging]
+def bench_sweep(quick: bool) -> list[str]:
+    """The Fig. 2(a) line on each executor, and the per-point cost and error of
+    three ways of computing V_s, against a tight-tolerance FMU reference."""
+    from vibrodrive.reference import steady_state_reference
+    from vibrodrive.rk4 import steady_state_rk4
+    from vibrodrive.sweep import grid, run_sweep
+    n = 32 if quick else 128
+    table = grid({"k": 0.25, "phi20": 0.0, "phi30": 3.0}, {"phi10": np.linspace(0, 2 * np.pi, n)})
+    cores = os.cpu_count() or 1
+    walls, results = {}, {}
+    for name, kwargs in [("serial", dict(executor="serial")),
+                         (f"local processes ({cores})", dict(executor="processes", workers=cores))]:
+        t = time.perf_counter()
+        results[name] = run_sweep(table, quiet=True, **kwargs)
+        walls[name] = time.perf_counter() - t
+    from distributed import Client, LocalCluster
+    with LocalCluster(n_workers=cores, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster):
+            pass  # workers up before the clock starts
+        t = time.perf_counter()
+        name = f"Dask LocalCluster ({cores} workers)"
+        results[name] = run_sweep(table, scheduler=cluster.scheduler_address, quiet=True)
+        walls[name] = time.perf_counter() - t
+    serial = results["serial"]
+    params = [Dimensionless(k=0.25, phi=(f, 0.0, 3.0)) for f in table["phi10"]]
+
+    # tight reference: the FMU at tolerance 1e-12, checked against scipy on a few points
+    from vibrodrive.simulation import driver
+    V_tight = np.array([steady_state(p, tolerance=1e-12, fmu=driver()).V for p in params])
+    sample = params[:: max(1, n // (2 if quick else 4))]
+    t = time.perf_counter()
+    V_ref = np.array([steady_state_reference(p.eps, p.beta, p.Omega, p.k, p.phi, rtol=1e-10)["V"] for p in sample])
+    t_ref = (time.perf_counter() - t) / len(sample)
+    idx = [params.index(p) for p in sample]
+    t = time.perf_counter()
+    V_rk4 = steady_state_rk4(params, h=0.01)
+    t_rk4 = (time.perf_counter() - t) / n
+    t_fmu = walls["serial"] / n
+    err = lambda V, ref: float(np.max(np.abs(np.asarray(V) - ref)))  # noqa: E731
+    lines = [
+        "## Parameter sweeps (issue: sweeps)",
+        "",
+        "Process and Dask wall times include starting the worker processes (about 0.5 s) and shipping the FMU.",
+        "",
+        f"The Fig. 2(a) line: k = 0.25, phi20 = 0, phi30 = 3, {n} values of phi10 over [0, 2 pi], "
+        "settling time 1500, 20 periods, FMU tolerance 1e-8, averaging beside each point.",
+        "",
+        "| executor | wall time | points/s | speed-up |",
+        "|---|---|---|---|",
+    ]
+    for name, w in walls.items():
+        lines.append(f"| {name} | {w:.2f} s | {n / w:.0f} | {walls['serial'] / w:.2f} |")
+    best = min(walls.values())
+    lines += ["", f"Target: the 128-point line in at most 5 s on two cores: "
+              f"{'met' if n == 128 and best <= 5 else 'not measured at 128 points' if n != 128 else 'NOT met'} "
+              f"(best {best:.2f} s).", "",
+              "Identical results on every executor: "
+              + ("yes" if all(np.array_equal(r["V"].to_numpy(), serial["V"].to_numpy()) for r in results.values())
+                 else "NO"), "",
+              "Per-point cost and error in V_s against the FMU at tolerance 1e-12 "
+              f"(max over the points computed; scipy checked on {len(sample)} points):", "",
+              "| method | seconds per point | max error in V_s | cost ratio |",
+              "|---|---|---|---|",
+              f"| FMU co-simulation, event-located (serial sweep; includes the averaging solve beside each point) | {t_fmu * 1e3:.1f} ms | "
+              f"{err(serial['V'], V_tight):.1e} | 1 |",
+              f"| scipy solve_ivp DOP853 rtol 1e-10, restart at every switch | {t_ref:.2f} s | "
+              f"{err(V_ref, V_tight[idx]):.1e} | {t_ref / t_fmu:.0f} |",
+              f"| the paper's method: fixed-step RK4, h = 0.01, vectorised over all {n} points in NumPy | "
+              f"{t_rk4 * 1e3:.1f} ms | {err(V_rk4, V_tight):.1e} | {t_rk4 / t_fmu:.1f} |",
+              ""]
+    return lines
+
+
+SECTIONS = [bench_steady, bench_averaging, bench_sweep]
 
 
 def main(argv=None) -> int:
