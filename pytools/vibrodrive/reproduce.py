@@ -397,6 +397,10 @@ def main(argv=None) -> int:
         avg_pts = averaging_at(avg_lines, sweeps)
     with prog.step(f"FMU steady windows of {len(CASES)} cases (Figs. 3, 4, 6-15, 17, 18)"):
         wins = histories(cfg)
+    for name, paper in (("uncontrolled", 0.107), ("optimal", 0.45)):
+        k, phi = CASES[name]
+        r = steady_state(params_of(k, phi), cfg.t_settle, cfg.periods)
+        print(f"    Fig. 17 {name}: k = {k}, phi = {phi}: V_s = {r.V:.5f} (paper {paper})", flush=True)
     with prog.step("RK4 h = 0.01 (the paper's method) vs FMU"):
         rk4 = rk4_study(cfg, prog)
     figs = figures.FIGURES
