@@ -111,7 +111,10 @@ def _V_with_communication_step(fmu, params, step, tolerance):
 
 def test_communication_step_does_not_change_the_trajectory(fmu):
     tolerance = 1e-8
-    values = [_V_with_communication_step(fmu, STICK_SLIP, h, tolerance) for h in (0.01, 0.1, 1.0, 10.0)]
+    # The integrator keeps its own grid and serves communication points from the
+    # dense output, so the trajectory is in fact the same to the last bit; the
+    # promise is agreement within the tolerance.
+    values = [_V_with_communication_step(fmu, STICK_SLIP, h, tolerance) for h in (0.001, 0.01, 0.1, 1.0, 10.0, 100.0)]
     assert max(values) - min(values) <= tolerance * max(1.0, abs(values[0]))
 
 
