@@ -37,12 +37,21 @@ def build(out: Path, n_modules: int, cc: str = "gcc") -> Path:
         bindir = tmp / "binaries" / "linux64"
         bindir.mkdir(parents=True)
         (tmp / "sources").mkdir()
+        sources = tmp / "sources"
         for name in md.SOURCE_FILES + md.HEADER_FILES:
-            shutil.copy(md.SRC / name, tmp / "sources" / name)
-        (tmp / "modelDescription.xml").write_text(md.model_description(n_modules))
+            shutil.copy(md.SRC / name, sources / name)
+        description = md.model_description(n_modules)
+        (tmp / "modelDescription.xml").write_text(description)
+        # The shipped config.h carries this build's N_MODULES and GUID, so that
+        # sources/ rebuilds exactly this binary (`fmpy compile` passes no flags).
+        config = (md.SRC / "config.h").read_text()
+        settings = (f"#define N_MODULES {n_modules}\n"
+                    f"#define MODEL_GUID \"{md.read_guid(description)}\"\n")
+        config = config.replace("#ifndef N_MODULES", settings + "\n#ifndef N_MODULES", 1)
+        (sources / "config.h").write_text(config)
         so = bindir / f"{md.MODEL_IDENTIFIER}.so"
-        cmd = [cc, *CFLAGS, f"-DN_MODULES={n_modules}", f"-I{fmi_headers()}", f"-I{md.SRC}",
-               "-o", str(so), *(str(md.SRC / f) for f in md.SOURCE_FILES), "-lm"]
+        cmd = [cc, *CFLAGS, f"-I{fmi_headers()}", f"-I{sources}",
+               "-o", str(so), *(str(sources / f) for f in md.SOURCE_FILES), "-lm"]
         subprocess.run(cmd, check=True)
         out.parent.mkdir(parents=True, exist_ok=True)
         partial = out.with_suffix(".fmu.part")

@@ -136,10 +136,32 @@ def _fmt(v) -> str:
     return repr(float(v)) if isinstance(v, float) else str(v)
 
 
+GUID_PLACEHOLDER = "{GUID}"
+
+
+def guid_for(text: str) -> str:
+    """A GUID that changes whenever the interface does: derived from the
+    modelDescription itself (written with the placeholder in its place)."""
+    import uuid
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "vibrodrive:" + text)) + "}"
+
+
 def model_description(n_modules: int) -> str:
+    """modelDescription.xml of an n-module chain, with its GUID filled in."""
+    text = _model_description(n_modules, GUID_PLACEHOLDER)
+    return text.replace(f'guid="{GUID_PLACEHOLDER}"', f'guid="{guid_for(text)}"', 1)
+
+
+def read_guid(text: str) -> str:
+    match = re.search(r'guid="([^"]+)"', text)
+    if not match:
+        raise RuntimeError("modelDescription without a guid")
+    return match.group(1)
+
+
+def _model_description(n_modules: int, guid: str) -> str:
     vs = variables(n_modules)
     index = {v.name: k + 1 for k, v in enumerate(vs)}  # 1-based ScalarVariable index
-    guid = read_config("MODEL_GUID")
     sources = "".join(f'      <File name="{f}"/>\n' for f in SOURCE_FILES)
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',

@@ -292,3 +292,139 @@ def test_chain_length_is_a_build_flag(tmp_path):
                      output=[f"module[{i}].x" for i in range(1, 6)] + ["eta[4]"])
     assert np.all(r["eta[4]"] == 0)
     assert np.all(r["module[1].x"] == r["module[5].x"]) and np.abs(r["module[3].x"]).max() > 0
+    # its sources/ rebuild the same five-module binary (they carry N_MODULES and the GUID)
+    if shutil.which("cmake"):
+        with zipfile.ZipFile(out) as z:
+            entries = {n: z.read(n) for n in z.namelist() if not n.startswith("binaries/")}
+        rebuilt = tmp_path / "five_rebuilt.fmu"
+        with zipfile.ZipFile(rebuilt, "w") as z:
+            for n, data in entries.items():
+                z.writestr(n, data)
+        subprocess.run([sys.executable, "-m", "fmpy.cli", "compile", str(rebuilt)], check=True,
+                       capture_output=True, timeout=300)
+        r2 = simulate_fmu(str(rebuilt), start_values=values, stop_time=5.0, output_interval=0.1,
+                          output=["module[5].x"])
+        assert np.array_equal(r2["module[5].x"], r["module[5].x"])
+
+
+def test_guid_changes_with_the_interface():
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_build"))
+    import model_description as md
+    guids = {md.read_guid(md.model_description(n)) for n in (2, 3, 5)}
+    assert len(guids) == 3
+
+
+def test_outputs_obey_their_defining_relations(fmu):
+    """Every output read through its own value reference satisfies the equation
+    that defines it (catches swapped value references among the outputs)."""
+    p = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))
+    d = p.to_dimensional()
+    names = (["X", "V", "eta[1]", "eta[2]"]
+             + [f"module[{i}].{f}" for i in (1, 2, 3)
+                for f in ("x", "v", "mode", "R", "F", "F_spring", "xi", "P_friction", "P_actuator")])
+    frame = simulate(p, t_end=120.0, dt=0.37, outputs=names, fmu=fmu)
+    t = frame["time"].to_numpy()
+    x = np.column_stack([frame[f"module[{i}].x"] for i in (1, 2, 3)])
+    v = np.column_stack([frame[f"module[{i}].v"] for i in (1, 2, 3)])
+    assert np.allclose(frame["X"], x.mean(axis=1)) and np.allclose(frame["V"], v.mean(axis=1))
+    assert np.allclose(frame["eta[1]"], x[:, 1] - x[:, 0]) and np.allclose(frame["eta[2]"], x[:, 2] - x[:, 1])
+    spring = [d.c * (x[:, 1] - x[:, 0]), d.c * (x[:, 2] - 2 * x[:, 1] + x[:, 0]), -d.c * (x[:, 2] - x[:, 1])]
+    Fp, Fm = (d.M + d.m) * d.f_plus * d.g, (d.M + d.m) * d.f_minus * d.g
+    for i, phi in enumerate(d.phi0, start=1):
+        m = f"module[{i}]."
+        s = np.sin(d.omega * t + phi)
+        assert np.allclose(frame[m + "xi"], d.b * s, atol=1e-12)
+        assert np.allclose(frame[m + "F_spring"], spring[i - 1], atol=1e-12)
+        assert np.allclose(frame[m + "F"], spring[i - 1] + d.m * d.b * d.omega**2 * s, atol=1e-12)
+        mode = frame[m + "mode"].to_numpy()
+        R = np.where(mode == 1, Fp, np.where(mode == -1, -Fm, frame[m + "F"]))
+        assert np.allclose(frame[m + "R"], R, atol=1e-12)
+        assert np.allclose(frame[m + "P_friction"], R * v[:, i - 1], atol=1e-12)
+        accel = (frame[m + "F"] - R) / (d.M + d.m)
+        xi_dot, xi_ddot = d.b * d.omega * np.cos(d.omega * t + phi), -d.b * d.omega**2 * s
+        assert np.allclose(frame[m + "P_actuator"], d.m * (accel + xi_ddot) * xi_dot, atol=1e-12)
+    assert set(np.unique(frame["module[2].mode"])) == {-1, 0, 1}
+
+
+SOLVER_PROBE = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include "model.h"
+#include "solver.h"
+/* Runs the co-simulation solver directly and prints its event count beside the
+ * modules' switch counts: with all phases equal, three modules switching
+ * together must be one event each time. */
+int main(int argc, char **argv) {
+    Model m = {0};
+    Solver s;
+    char msg[256];
+    model_default_parameters(&m.p);
+    for (int i = 0; i < N_MODULES; i++) m.p.phi0[i] = atof(argv[1]);
+    m.p.f_plus = atof(argv[2]);
+    model_initialize(&m, 0.0);
+    solver_start(&s, &m, 0.0);
+    if (!solver_advance(&s, &m, 20.0, msg, sizeof msg)) { printf("error %s\n", msg); return 1; }
+    printf("%ld %d %d %d\n", s.events, m.switches[0], m.switches[1], m.switches[2]);
+    return 0;
+}
+"""
+
+
+def test_simultaneous_switches_are_counted_as_one_event(tmp_path):
+    """White-box: the solver's own event counter, with all three modules in phase."""
+    from pathlib import Path
+    src = Path(__file__).resolve().parents[1] / "fmu_build" / "src"
+    probe = tmp_path / "probe.c"
+    probe.write_text(SOLVER_PROBE)
+    exe = tmp_path / "probe"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-Wall", "-Werror", f"-I{src}", "-o", str(exe), str(probe),
+                    str(src / "model.c"), str(src / "solver.c"), "-lm"], check=True, timeout=120)
+    for phase, f_plus in ((0.0, 0.1), (1.3, 0.3)):   # pure slip and stick-slip (k = 0.75)
+        out = subprocess.run([str(exe), str(phase), str(f_plus)], capture_output=True, text=True, timeout=60)
+        events, *switches = map(int, out.stdout.split())
+        assert switches[0] == switches[1] == switches[2] > 10
+        assert events == switches[0]
+
+
+MISUSE = """
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+path = sys.argv[1]
+md = read_model_description(path)
+d = extract(path)
+results = []
+def status(call):
+    try:
+        return call()
+    except Exception as e:  # fmpy raises on fmi2Error
+        return type(e).__name__
+me = FMU2Model(guid=md.guid, unzipDirectory=d, modelIdentifier=md.modelExchange.modelIdentifier)
+me.instantiate()
+me.setupExperiment(startTime=0.0); me.enterInitializationMode(); me.exitInitializationMode()
+results.append(status(lambda: me.fmi2NewDiscreteStates(me.component, None)))
+results.append(status(lambda: me.fmi2CompletedIntegratorStep(me.component, 1, None, None)))
+from ctypes import c_double, c_int, c_void_p
+def raw(fmu, name, *argtypes):
+    f = getattr(fmu.dll, name)   # not bound by fmpy for this interface: call the symbol itself
+    f.argtypes, f.restype = [c_void_p, *argtypes], c_int
+    return f
+results.append(raw(me, "fmi2DoStep", c_double, c_double, c_int)(me.component, 0.0, 1.0, 1))  # CS call on ME
+cs = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
+cs.instantiate()
+cs.setupExperiment(startTime=0.0); cs.enterInitializationMode(); cs.exitInitializationMode()
+results.append(raw(cs, "fmi2SetTime", c_double)(cs.component, 5.0))                 # ME call on CS
+results.append(status(lambda: cs.fmi2GetRealStatus(cs.component, 2, None)))
+cs.doStep(currentCommunicationPoint=-5e-10, communicationStepSize=0.0)              # within tolerance of t = 0
+x = cs.getReal([md.modelVariables[[v.name for v in md.modelVariables].index("X")].valueReference])[0]
+print(results, x)
+"""
+
+
+def test_misuse_of_the_c_api_is_an_error_not_a_crash(fmu_path):
+    proc = subprocess.run([sys.executable, "-c", MISUSE, str(fmu_path)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    results, x = proc.stdout.rsplit("]", 1)
+    assert results.count("FMICallException") == 3 and results.count(" 3") == 2, proc.stdout  # 3 = fmi2Error
+    assert float(x) == 0.0  # not NaN

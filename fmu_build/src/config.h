@@ -1,8 +1,9 @@
 /* Build-time configuration of the VibroDrive FMU.
  *
  * The number of modules is a compile-time constant so that a chain of another
- * length is one flag away (-DN_MODULES=5); fmu_build/build.py passes the same
- * number to the modelDescription generator. */
+ * length is one flag away (`build.py --modules 5`); build.py writes the number
+ * into the copy of this file it ships in sources/, beside the modelDescription
+ * it generates for the same number. */
 #ifndef VIBRODRIVE_CONFIG_H
 #define VIBRODRIVE_CONFIG_H
 
@@ -16,8 +17,12 @@
 
 #define MODEL_IDENTIFIER_STRING "VibroDrive_ThreeModuleSystem"
 
-/* The GUID ties the binary to its modelDescription.xml; build.py reads it from
- * here, so it exists in one place only.  Change it whenever the interface does. */
-#define MODEL_GUID "{5f2d7a0e-3c1b-4e8e-9a57-1b2c3d4e5f60}"
+/* The GUID ties the binary to its modelDescription.xml.  build.py derives it
+ * from the modelDescription it writes (so it changes with the interface and with
+ * N_MODULES) and writes it, with N_MODULES, into the config.h it ships in
+ * sources/; this default serves builds that bypass build.py. */
+#ifndef MODEL_GUID
+#define MODEL_GUID "{00000000-0000-0000-0000-000000000000}"
+#endif
 
 #endif

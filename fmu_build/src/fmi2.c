@@ -46,6 +46,8 @@ static fmi2Status fail(Instance *inst, const char *fmt, const char *detail) {
 }
 
 #define INSTANCE(c) Instance *inst = (Instance *)(c); if (!inst) return fmi2Error
+/* Model Exchange calls on a Co-Simulation instance would move its clock under the solver. */
+#define REQUIRE_ME(fn) REQUIRE(inst->type == fmi2ModelExchange, fn)
 #define REQUIRE(cond, fn)                                                                  \
     do {                                                                                   \
         if (!(cond)) {                                                                     \
@@ -83,6 +85,12 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     (void)visible;
     if (!functions) return NULL;
     if (!instanceName) instanceName = "";
+    if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
+        if (functions->logger)
+            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                              "unknown fmuType %d", (int)fmuType);
+        return NULL;
+    }
     if (fmuGUID && strcmp(fmuGUID, MODEL_GUID) != 0) {
         if (functions->logger)
             functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
@@ -383,6 +391,7 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     INSTANCE(c);
     REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2NewDiscreteStates");
+    if (!info) return fail(inst, "%s", "fmi2NewDiscreteStates: null event info");
     bool y_changed;
     model_set_time_base(&inst->model, inst->model.time);
     model_update_modes(&inst->model, 0.0, inst->model.y, &y_changed);
@@ -408,6 +417,9 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
     INSTANCE(c);
     (void)noSetFMUStatePriorToCurrentPoint;
+    REQUIRE_ME("fmi2CompletedIntegratorStep");
+    if (!enterEventMode || !terminateSimulation)
+        return fail(inst, "%s", "fmi2CompletedIntegratorStep: null argument");
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
@@ -415,6 +427,7 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2SetTime");
     if (!isfinite(time)) return fail(inst, "%s", "fmi2SetTime: time is not finite");
     inst->model.time = time;
     return fmi2OK;
@@ -422,6 +435,7 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2SetContinuousStates");
     if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2SetContinuousStates: wrong number of states");
     for (size_t i = 0; i < nx; i++)
         if (!isfinite(x[i])) return fail(inst, "%s", "fmi2SetContinuousStates: non-finite state");
@@ -431,6 +445,7 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2GetDerivatives");
     if (nx != N_STATES || !derivatives) return fail(inst, "%s", "fmi2GetDerivatives: wrong number of states");
     model_set_time_base(&inst->model, inst->model.time);
     model_derivatives(&inst->model, 0.0, inst->model.y, derivatives);
@@ -439,6 +454,7 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2GetEventIndicators");
     if (nz != N_FMU_EVENT_INDICATORS || !z) return fail(inst, "%s", "fmi2GetEventIndicators: wrong number");
     double dz[N_EVENT_INDICATORS];
     model_set_time_base(&inst->model, inst->model.time);
@@ -450,6 +466,7 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2GetContinuousStates");
     if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2GetContinuousStates: wrong number of states");
     memcpy(x, inst->model.y, sizeof inst->model.y);
     return fmi2OK;
@@ -457,6 +474,7 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
     INSTANCE(c);
+    REQUIRE_ME("fmi2GetNominalsOfContinuousStates");
     if (nx != N_STATES || !x_nominal) return fail(inst, "%s", "fmi2GetNominalsOfContinuousStates: wrong number");
     for (size_t i = 0; i < nx; i++) x_nominal[i] = 1.0;
     return fmi2OK;
@@ -489,8 +507,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
         return fmi2Error;
     }
     char msg[256];
-    if (!solver_advance(&inst->solver, &inst->model, currentCommunicationPoint + communicationStepSize, msg,
-                        sizeof msg)) {
+    /* step from the FMU's own time: the tolerance above must not let t_end fall behind it */
+    if (!solver_advance(&inst->solver, &inst->model, inst->model.time + communicationStepSize, msg, sizeof msg)) {
         inst->state = ST_ERROR;
         return fail(inst, "%s", msg);
     }
@@ -511,6 +529,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *va
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     INSTANCE(c);
+    if (!value) return fail(inst, "%s", "fmi2GetRealStatus: null argument");
     if (s == fmi2LastSuccessfulTime) {
         *value = inst->model.time;
         return fmi2OK;

@@ -244,7 +244,10 @@ int model_update_modes(Model *model, double tau, double *y, bool *y_changed) {
     return changed;
 }
 
-void model_outputs(Model *model, Outputs *out) {
+void model_outputs(const Model *model_in, Outputs *out) {
+    /* a copy with its own time base: reading outputs must not change the model */
+    Model copy = *model_in;
+    Model *model = &copy;
     const Parameters *p = &model->p;
     const double *y = model->y;
     double s[N_MODULES], co[N_MODULES];

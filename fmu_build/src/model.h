@@ -130,6 +130,6 @@ typedef struct {
     double X, V, eta[N_MODULES], W_friction, dW_actuator;
 } Outputs;
 
-void model_outputs(Model *model, Outputs *out);
+void model_outputs(const Model *model, Outputs *out);
 
 #endif

@@ -247,6 +247,9 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
     }
     if (s->t == t_end) {
         memcpy(model->y, s->y, sizeof s->y);
+    } else if (!s->dense_valid || t_end < s->t_prev) {
+        snprintf(msg, len, "t = %.17g lies outside the last step [%.17g, %.17g]", t_end, s->t_prev, s->t);
+        return false;
     } else {
         /* t_prev <= t_end < t: serve the communication point from the dense output */
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
