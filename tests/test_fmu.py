@@ -3,6 +3,7 @@ sources, independent of the communication step, and safe on bad input."""
 import json
 import math
 import shutil
+from pathlib import Path
 import subprocess
 import sys
 import zipfile
@@ -254,11 +255,18 @@ def test_cli_steady_dimensional_reports_metres_per_second():
 @pytest.mark.parametrize("args, option", [
     (["--eps", "-1"], "--eps"), (["--k", "abc"], "--k"), (["--phi", "0", "1"], "--phi"),
     (["--M", "-2"], "--M"), (["--periods", "1"], "--periods"), (["--k", "0.5", "--c", "100"], "--k"),
-    (["--t-settle", "nan"], "--t-settle"),
+    (["--t-settle", "nan"], "--t-settle"), (["--m", "0"], "--m"), (["--omega", "10"], "--omega"),
+    (["--fmu", "README.md"], "--fmu"), (["--tolerance", "2"], "--tolerance"),
+    (["--fmu", "/nonexistent.fmu"], "--fmu"),
+    (["simulate", "--t-end", "1e300", "--dt", "1e-300"], "--t-end"),
+    (["simulate", "--dt", "0"], "--dt"), (["average", "--beta", "-1"], "--beta"),
+    (["compare", "--line", "phi10=0:1"], "--line"),
 ])
 def test_cli_bad_input_is_one_line_and_status_2(args, option):
-    proc = subprocess.run([sys.executable, "-m", "vibrodrive.cli", "steady", *args], capture_output=True,
-                          text=True, timeout=60)
+    command = args[:1] if args[0] in ("simulate", "average", "compare") else ["steady"]
+    args = args[1:] if args[0] in ("simulate", "average", "compare") else args
+    proc = subprocess.run([sys.executable, "-m", "vibrodrive.cli", *command, *args], capture_output=True,
+                          text=True, timeout=60, cwd=Path(__file__).resolve().parents[1])
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], proc.stderr

@@ -30,7 +30,9 @@ def _option_for(message: str) -> str:
     """Rewrite a ParameterError message to name the command-line option."""
     name = message.split(" ", 1)[0]
     base = name.split("[", 1)[0]
-    option = {**DIMENSIONAL_OPTIONS, **DIMENSIONLESS_OPTIONS, "phi": "--phi", "phi0": "--phi"}.get(base)
+    option = {**DIMENSIONAL_OPTIONS, **DIMENSIONLESS_OPTIONS, "phi": "--phi", "phi0": "--phi",
+              "t_end/dt": "--t-end/--dt", "t_end": "--t-end", "dt": "--dt", "t_settle": "--t-settle",
+              "m*b": "--m*--b"}.get(base)
     return f"{option} {message[len(name):].strip()}" if option else message
 
 
@@ -100,8 +102,15 @@ def _periods(text):
     return value
 
 
+def _tolerance(text):
+    value = _positive(float)(text)
+    if not value < 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1), got {text}")
+    return value
+
+
 def add_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--tolerance", type=_positive(float), default=None,
+    p.add_argument("--tolerance", type=_tolerance, default=None,
                    help="relative tolerance of the FMU's solver (default 1e-8)")
     p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
 
@@ -112,6 +121,8 @@ def _driver(args):
         return FMUDriver(args.fmu)
     except FileNotFoundError as e:
         raise UsageError(f"{args.prog}: error: --fmu: {e}") from None
+    except Exception as e:  # not a zip, not an FMU, a binary that does not load, ...
+        raise UsageError(f"{args.prog}: error: --fmu: cannot load {args.fmu or 'the FMU'}: {e}") from None
 
 
 def cmd_steady(args) -> int:
@@ -177,21 +188,38 @@ def cmd_average(args) -> int:
     return 0
 
 
-def _line_spec(text: str):
-    """NAME=START:STOP:COUNT, inclusive of both ends like numpy.linspace."""
+def parse_linspace(text: str, names) -> tuple:
+    """NAME=START:STOP:COUNT -> (NAME, numpy.linspace(START, STOP, COUNT)), both ends
+    included; NAME must be one of names.  ValueError with a message otherwise."""
     import numpy as np
+    name, sep, spec = text.partition("=")
+    fields = spec.split(":")
+    if not sep or not name.strip() or len(fields) != 3:
+        raise ValueError(f"expected NAME=START:STOP:COUNT, got {text!r}")
+    name = name.strip()
+    if name not in names:
+        raise ValueError(f"unknown parameter {name!r} (choose from {', '.join(names)})")
+    try:
+        start, stop = float(fields[0]), float(fields[1])
+    except ValueError:
+        raise ValueError(f"START and STOP must be numbers, got {text!r}") from None
+    try:
+        count = int(fields[2])
+    except ValueError:
+        raise ValueError(f"COUNT must be an integer, got {fields[2]!r} in {text!r}") from None
+    if count < 1:
+        raise ValueError(f"COUNT must be >= 1, got {count} in {text!r}")
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise ValueError(f"START and STOP must be finite, got {text!r}")
+    return name, np.linspace(start, stop, count)
+
+
+def _line_spec(text: str):
     from .compare import LINE_NAMES
     try:
-        name, spec = text.split("=", 1)
-        start, stop, count = spec.split(":")
-        start, stop, count = float(start), float(stop), int(count)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected NAME=START:STOP:COUNT, got {text!r}") from None
-    if name not in LINE_NAMES:
-        raise argparse.ArgumentTypeError(f"NAME must be one of {', '.join(LINE_NAMES)}, got {name!r}")
-    if count < 1 or not (np.isfinite(start) and np.isfinite(stop)):
-        raise argparse.ArgumentTypeError(f"need finite START, STOP and COUNT >= 1, got {text!r}")
-    return name, np.linspace(start, stop, count)
+        return parse_linspace(text, LINE_NAMES)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def cmd_compare(args) -> int:
@@ -294,12 +322,16 @@ def build_parser() -> Parser:
 
 def main(argv=None) -> int:
     parser = build_parser()
+    args = None
     try:
         args = parser.parse_args(argv)
         args.prog = f"vibrodrive {args.command}"
         return args.func(args)
     except UsageError as e:
         print(str(e), file=sys.stderr)
+        return 2
+    except ParameterError as e:  # a value only the model itself can judge (e.g. omega at resonance)
+        print(f"{getattr(args, 'prog', 'vibrodrive')}: error: {_option_for(str(e))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("vibrodrive: interrupted", file=sys.stderr)

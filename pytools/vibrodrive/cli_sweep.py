@@ -50,19 +50,12 @@ def parse_set(text: str) -> tuple[str, float]:
 
 def parse_grid(text: str) -> tuple[str, np.ndarray]:
     """NAME=START:STOP:COUNT -> (name, numpy.linspace(START, STOP, COUNT))."""
-    name, sep, spec = text.partition("=")
-    fields = spec.split(":")
-    if not sep or not name.strip() or len(fields) != 3:
-        _fail(f"--grid: expected NAME=START:STOP:COUNT, got {text!r}")
-    name = _name("--grid", name.strip())
-    start, stop = (_number("--grid", f.strip(), w) for f, w in zip(fields[:2], ("START", "STOP")))
+    from .cli import parse_linspace
+    from .sweep import PARAMETERS
     try:
-        count = int(fields[2].strip())
-    except ValueError:
-        _fail(f"--grid: COUNT must be an integer, got {fields[2]!r} in {text!r}")
-    if count < 1:
-        _fail(f"--grid: COUNT must be >= 1, got {count} in {text!r}")
-    return name, np.linspace(start, stop, count)
+        return parse_linspace(text, PARAMETERS)
+    except ValueError as e:
+        _fail(f"--grid: {e}")
 
 
 def _workers(text: str) -> int:
@@ -125,8 +118,11 @@ def cmd_sweep(args) -> int:
     except FileNotFoundError as e:
         _fail(f"--fmu: {e}")
     failed = result["error"].notna()
+    lost = result.attrs.get("lost", 0)
+    where = (f"{lost} lost with their worker, finished parts kept beside {args.out}: run again to retry them"
+             if lost else f"wrote {args.out}")
     print(f"{len(result)} points ({result.attrs['computed']} computed, {result.attrs['reused']} reused "
-          f"from earlier runs), {int(failed.sum())} failed; wrote {args.out}")
+          f"from earlier runs), {int(failed.sum())} failed; {where}")
     if failed.any():
         print(f"first failure: {result.loc[failed.idxmax(), 'error']}", file=sys.stderr)
     return 0

@@ -24,12 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .analysis import PHASE_NEAR as NEAR
+from .analysis import STICK_MIN
 from .parameters import PAPER, Dimensional
 
-STICK_MIN = 0.01
+# STICK_MIN and NEAR are the classifier's own thresholds (vibrodrive.analysis), so the
+# report and `vibrodrive compare` call the same orbit "sticking" and the same phases "near".
 REL_OK = 0.10
 REL_FLOOR = 0.05
-NEAR = 0.5
 SYNC = 0.9
 TWO_PI = 2 * math.pi
 

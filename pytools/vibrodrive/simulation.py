@@ -19,6 +19,7 @@ MODULE_FIELDS = ("x", "v", "mode", "R", "F", "xi")
 DEFAULT_OUTPUTS = (["X", "V", "eta[1]", "eta[2]", "W_friction", "W_actuator"]
                    + [f"module[{i}].{f}" for f in MODULE_FIELDS for i in range(1, N_MODULES + 1)])
 DEFAULT_TOLERANCE = 1e-8
+MAX_SAMPLES = 10_000_000  # rows of one time history; far beyond what fits a plot, not memory
 
 _driver: FMUDriver | None = None
 
@@ -51,6 +52,8 @@ def simulate(params, t_end: float, dt: float = 0.05, outputs=DEFAULT_OUTPUTS,
     fmu = fmu or driver()
     dim, _ = _as_dimensional(params)
     fmu.start_dimensional(dim, tolerance)
+    if t_end / dt > MAX_SAMPLES:
+        raise ParameterError(f"t_end/dt = {t_end / dt:.3g} samples is more than {MAX_SAMPLES:.0e}: choose a larger dt")
     n = int(math.floor(t_end / dt + 1e-9))
     times = np.arange(n + 1) * dt
     data = np.empty((n + 1, len(outputs)))
@@ -108,6 +111,26 @@ STEADY_OUTPUTS = (["X"] + [f"module[{i}].time_stuck" for i in range(1, N_MODULES
                   + [f"module[{i}].switches" for i in range(1, N_MODULES + 1)])
 
 
+def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = 1e-3,
+                   converge_atol: float = 1e-5, V_mps: bool = False) -> SteadyState:
+    """SteadyState from STEADY_OUTPUTS sampled at the window's start, middle and end.
+    unit: the dimensionless velocity unit in the samples' units (1 when dimensionless);
+    window times are in the samples' time unit, and t0, t1 are reported divided by
+    ts = the time unit (1 when dimensionless)."""
+    (t0, tm, t1), ts = window
+    a, m, b = (np.asarray(x, float) for x in samples)
+    V_a, V_b = (m[0] - a[0]) / (tm - t0), (b[0] - m[0]) / (t1 - tm)
+    V_dim = (b[0] - a[0]) / (t1 - t0)
+    V = V_dim / unit
+    stuck = (b[1:1 + N_MODULES] - a[1:1 + N_MODULES]) / (t1 - t0)
+    sw = np.rint(b[1 + N_MODULES:] - a[1 + N_MODULES:]).astype(int)
+    converged = bool(abs(V_a - V_b) / unit <= converge_rtol * abs(V) + converge_atol)
+    return SteadyState(V=float(V), stuck_fraction=tuple(float(x) for x in stuck), switches=int(sw.sum()),
+                       switches_per_module=tuple(int(x) for x in sw), converged=converged,
+                       V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
+                       V_mps=float(V_dim) if V_mps else None)
+
+
 def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
                  tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = 1e-3,
                  converge_atol: float = 1e-5, fmu: FMUDriver | None = None) -> SteadyState:
@@ -117,30 +140,21 @@ def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
     fmu = fmu or driver()
     dim, ts = _as_dimensional(params)
     nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
-    t0, tm, t1 = (t * ts for t in averaging_window(nondim.period, t_settle, periods))
+    times = tuple(t * ts for t in averaging_window(nondim.period, t_settle, periods))
     fmu.start_dimensional(dim, tolerance)
     samples = []
-    for t in (t0, tm, t1):
+    for t in times:
         fmu.advance(t)
         samples.append(fmu.get(STEADY_OUTPUTS))
-    a, m, b = samples
-    X = np.array([a[0], m[0], b[0]])
-    V_a, V_b = (X[1] - X[0]) / (tm - t0), (X[2] - X[1]) / (t1 - tm)
-    V_dim = (X[2] - X[0]) / (t1 - t0)
-    # dimensionless velocity unit: L / time unit
+    # dimensionless velocity unit in m/s: L / time unit
     unit = 1.0 if isinstance(params, Dimensionless) else dim.length_scale() / ts
-    V = V_dim / unit
-    stuck = (b[1:1 + N_MODULES] - a[1:1 + N_MODULES]) / (t1 - t0)
-    sw = (b[1 + N_MODULES:] - a[1 + N_MODULES:]).astype(int)
-    converged = bool(abs(V_a - V_b) / unit <= converge_rtol * abs(V) + converge_atol)
-    return SteadyState(V=float(V), stuck_fraction=tuple(float(s) for s in stuck), switches=int(sw.sum()),
-                       switches_per_module=tuple(int(s) for s in sw), converged=converged,
-                       V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
-                       V_mps=None if isinstance(params, Dimensionless) else float(V_dim))
+    return _window_result((times, ts), samples, unit, converge_rtol, converge_atol,
+                          V_mps=not isinstance(params, Dimensionless))
 
 
 def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
                                 rtol: float = 1e-10, samples_per_period: int = 8,
+                                converge_rtol: float = 1e-3, converge_atol: float = 1e-5,
                                 fmu_path=None) -> SteadyState:
     """The same measurement through the FMU's Model Exchange interface, integrated
     by fmpy with SUNDIALS CVode: an independent integrator and event loop, used to
@@ -148,21 +162,11 @@ def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0,
     from fmpy import simulate_fmu
     from .fmu import default_fmu_path
 
-    t0, tm, t1 = averaging_window(params.period, t_settle, periods)
+    times = averaging_window(params.period, t_settle, periods)
     result = simulate_fmu(str(fmu_path or default_fmu_path()), fmi_type="ModelExchange", solver="CVode",
-                          start_values=params.to_dimensional().fmu_values(), stop_time=t1,
+                          start_values=params.to_dimensional().fmu_values(), stop_time=times[2],
                           relative_tolerance=rtol, output_interval=params.period / samples_per_period,
                           output=list(STEADY_OUTPUTS))
-    time = result["time"]
-
-    def at(name, t):
-        return float(np.interp(t, time, result[name]))
-
-    X = [at("X", t) for t in (t0, tm, t1)]
-    stuck = tuple((at(f"module[{i}].time_stuck", t1) - at(f"module[{i}].time_stuck", t0)) / (t1 - t0)
-                  for i in range(1, N_MODULES + 1))
-    sw = tuple(int(round(at(f"module[{i}].switches", t1) - at(f"module[{i}].switches", t0)))
-               for i in range(1, N_MODULES + 1))
-    V_a, V_b, V = (X[1] - X[0]) / (tm - t0), (X[2] - X[1]) / (t1 - tm), (X[2] - X[0]) / (t1 - t0)
-    return SteadyState(V=V, stuck_fraction=stuck, switches=sum(sw), switches_per_module=sw,
-                       converged=abs(V_a - V_b) <= 1e-3 * abs(V) + 1e-5, V_halves=(V_a, V_b), t0=t0, t1=t1)
+    # the window's times are on the output grid; interp only absorbs rounding of the grid times
+    samples = [[np.interp(t, result["time"], result[name]) for name in STEADY_OUTPUTS] for t in times]
+    return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol)
