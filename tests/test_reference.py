@@ -35,7 +35,7 @@ def single_body(k, phase, t_end, eps=EPS, A=EPS * BETA * OMEGA**2, W=OMEGA):
     F = lambda s: A * math.sin(W * s + phase)
     C = lambda s: A / W * math.cos(W * s + phase)       # minus the integral of F
     S = lambda s: A / W**2 * math.sin(W * s + phase)
-    t, x, v = 0.0, 0.0, 0.0
+    t, x = 0.0, 0.0
     mode = 1 if F(0) > eps * k else (-1 if F(0) < -eps else 0)
     while True:
         t0, x0, c = t, x, (eps * k if mode > 0 else -eps)

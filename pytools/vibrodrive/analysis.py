@@ -233,19 +233,9 @@ def analyse_frame(frame: pd.DataFrame, params: Dimensionless, t0: float, periods
 def sample_window(params: Dimensionless, t0: float, t1: float, dt: float, tolerance: float = 1e-8,
                   fmu=None, outputs=None) -> pd.DataFrame:
     """Run from rest (the paper's start) to t0 unsampled, then sample every dt to t1."""
-    from .simulation import driver
-    fmu = fmu or driver()
-    outputs = list(outputs or window_outputs())
-    fmu.start_dimensional(params.to_dimensional(), tolerance)
+    from .simulation import sample
     n = int(round((t1 - t0) / dt))
-    times = t0 + (t1 - t0) * np.arange(n + 1) / n
-    data = np.empty((n + 1, len(outputs)))
-    for j, t in enumerate(times):
-        fmu.advance(float(t))
-        data[j] = fmu.get(outputs)
-    frame = pd.DataFrame(data, columns=outputs)
-    frame.insert(0, "time", times)
-    return frame
+    return sample(params, t0 + (t1 - t0) * np.arange(n + 1) / n, outputs or window_outputs(), tolerance, fmu)
 
 
 def analyse(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20, fmu=None,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 from .parameters import PAPER, Dimensional, Dimensionless, ParameterError
@@ -70,43 +71,28 @@ def parameters_from(args) -> Dimensionless | Dimensional:
         raise UsageError(f"{args.prog}: error: {_option_for(str(e))}") from None
 
 
-def _positive(kind):
+def number(kind=float, above=None, at_least=None, below=None):
+    """An argparse type: a finite number of `kind` with the given bounds."""
+    bounds = " and ".join(f"{op} {v:g}" for op, v in ((">", above), (">=", at_least), ("<", below)) if v is not None)
+
     def parse(text):
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"invalid {kind.__name__} value: {text!r}") from None
-        if not value > 0 or value != value or value == float("inf"):
-            raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text}")
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite{' and ' + bounds if bounds else ''}, got {text}")
+        if not ((above is None or value > above) and (at_least is None or value >= at_least)
+                and (below is None or value < below)):
+            raise argparse.ArgumentTypeError(f"must be {bounds}, got {text}")
         return value
     return parse
 
 
-def _nonnegative(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid float value: {text!r}") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
-    return value
-
-
-def _periods(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text}")
-    return value
-
-
-def _tolerance(text):
-    value = _positive(float)(text)
-    if not value < 1:
-        raise argparse.ArgumentTypeError(f"must be in (0, 1), got {text}")
-    return value
+_positive = number(float, above=0)
+_nonnegative = number(float, at_least=0)
+_periods = number(int, at_least=2)
+_tolerance = number(float, above=0, below=1)
 
 
 def add_run_options(p: argparse.ArgumentParser) -> None:
@@ -284,9 +270,9 @@ def build_parser() -> Parser:
     p = sub.add_parser("simulate", help="time history of one run as CSV (FMU)",
                        description="Simulate with the FMU and write positions, velocities, modes and forces as CSV.")
     add_parameter_options(p)
-    p.add_argument("--t-end", type=_positive(float), default=200.0,
+    p.add_argument("--t-end", type=_positive, default=200.0,
                    help="end time (dimensionless, or s with dimensional parameters; default 200)")
-    p.add_argument("--dt", type=_positive(float), default=0.05, help="sampling interval (default 0.05)")
+    p.add_argument("--dt", type=_positive, default=0.05, help="sampling interval (default 0.05)")
     p.add_argument("--out", default="-", help="CSV file to write (default: standard output)")
     add_run_options(p)
     p.set_defaults(func=cmd_simulate)

@@ -17,7 +17,9 @@ import sys
 
 import numpy as np
 
-from .cli import Parser, UsageError
+from .cli import Parser, UsageError, number
+
+_workers_type = number(int, at_least=1)
 
 PROG = "vibrodrive sweep"
 
@@ -56,16 +58,6 @@ def parse_grid(text: str) -> tuple[str, np.ndarray]:
         return parse_linspace(text, PARAMETERS)
     except ValueError as e:
         _fail(f"--grid: {e}")
-
-
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text}")
-    return value
 
 
 def table_from(args):
@@ -137,10 +129,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="sweep a parameter over numpy.linspace(START, STOP, COUNT); repeatable (product)")
     p.add_argument("--table", metavar="CSV", help="explicit points: a CSV file with one column per parameter")
     p.add_argument("--out", required=True, help="Parquet file to write (parts are kept beside it while running)")
-    p.add_argument("--workers", type=_workers, help="local worker processes (default: all cores)")
+    p.add_argument("--workers", type=_workers_type, help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--serial", action="store_true", help="run in this process")
-    p.add_argument("--chunk-size", type=_workers, help="points per task (default: about 8 tasks per worker)")
+    p.add_argument("--chunk-size", type=_workers_type, help="points per task (default: about 8 tasks per worker)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
     p.set_defaults(func=cmd_sweep)

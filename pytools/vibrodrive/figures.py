@@ -83,7 +83,7 @@ def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
             label="FMU (exact), a module sticks > 1 %")
     if rk4 is not None:
         ax.plot(rk4["line_x"], rk4["line_rk4"], "+", color="C2", ms=8, mew=1.3,
-                label=f"RK4 h = 0.01 (paper's method)")
+                label="RK4 h = 0.01 (paper's method)")
     fixed = ", ".join(f"$\\phi_{{{k[3]}0}}$ = {v:g}" for k, v in line["fixed"].items())
     p = df.iloc[0]
     ax.set_title(f"Fig. {label}: $V_s$ over $\\phi_{{{vary[3]}0}}$, k = {line['k']:g}, {fixed}\n"

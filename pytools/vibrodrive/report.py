@@ -266,7 +266,7 @@ def _mech_claims(c, wins, sweeps):
     ok = all(f < 0.5 * p.eps for f, _, _ in F)
     c.append(Claim("M1b", "Sect. 5.1, (57)-(58)", "For sin^2(phi10/2) -> 1, |F1|, |F3| ~ eps^2: much smaller than "
                    "the maximal friction forces (eps, eps k) for a large part of the period, so modules 1, 3 may "
-                   "stick.", f"(2.95, 0, 3): Omega-component of F1, F3 = " +
+                   "stick.", "(2.95, 0, 3): Omega-component of F1, F3 = " +
                    ", ".join(f"{f / p.eps:.2f} eps" for f, _, _ in F) + " (k = 0.25: F1, F3; k = 0.75: F1, F3); "
                    f"max |F| {max(a for _, a, _ in F) / p.eps:.2f} eps; F inside the friction cone for "
                    + ", ".join(f"{q:.0%}" for _, _, q in F) + " of the time",

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import shutil
 import sys
 import time
 from dataclasses import dataclass, field
@@ -28,7 +27,7 @@ import pandas as pd
 
 from .averaging import solve, solve_line
 from .parameters import N_MODULES, PAPER, Dimensional, Dimensionless
-from .simulation import averaging_window, driver, steady_state
+from .simulation import averaging_window, sample, steady_state
 
 TWO_PI = 2 * math.pi
 
@@ -255,23 +254,14 @@ def sample_window(params: Dimensionless, t_settle: float, periods: int, samples_
     """Run from rest to the window start (unsampled), then sample `samples_per_period` per
     period.  Samples fall on the period boundaries, so per-period differences of the FMU's
     cumulative time_stuck and W_actuator are exact."""
-    fmu = driver()
     t0, _, _ = averaging_window(params.period, t_settle, 2)
-    n = periods * samples_per_period
-    times = t0 + params.period * np.arange(n + 1) / samples_per_period
-    fmu.start_dimensional(params.to_dimensional())
-    data = np.empty((n + 1, len(WINDOW_OUTPUTS)))
-    for j, t in enumerate(times):
-        fmu.advance(float(t))
-        data[j] = fmu.get(WINDOW_OUTPUTS)
-    frame = pd.DataFrame(data, columns=WINDOW_OUTPUTS)
-    frame.insert(0, "time", times)
-    return Window(name, params, float(t0), periods, frame)
+    times = t0 + params.period * np.arange(periods * samples_per_period + 1) / samples_per_period
+    return Window(name, params, float(t0), periods, sample(params, times, WINDOW_OUTPUTS))
 
 
 def window_metrics(w: Window) -> dict:
     """Numbers the claims need, from one window (exact where the FMU counts it)."""
-    f, T, P, spp = w.frame, w.T, w.periods, (len(w.frame) - 1) // w.periods
+    f, T, spp = w.frame, w.T, (len(w.frame) - 1) // w.periods
     span = f["time"].iloc[-1] - f["time"].iloc[0]
     m = {"V_s": float((f["X"].iloc[-1] - f["X"].iloc[0]) / span)}
     V = w.col("V")

@@ -41,32 +41,39 @@ def _as_dimensional(params) -> tuple[Dimensional, float]:
     raise TypeError(f"expected Dimensionless or Dimensional parameters, got {type(params).__name__}")
 
 
-def simulate(params, t_end: float, dt: float = 0.05, outputs=DEFAULT_OUTPUTS,
-             tolerance: float = DEFAULT_TOLERANCE, fmu: FMUDriver | None = None) -> pd.DataFrame:
-    """Time history sampled every dt up to t_end (in dimensionless time for a
-    Dimensionless set, seconds for a Dimensional one).  Modes are integers."""
-    if not (t_end > 0 and math.isfinite(t_end)):
-        raise ParameterError(f"t_end must be finite and > 0, got {t_end}")
-    if not (dt > 0 and math.isfinite(dt)):
-        raise ParameterError(f"dt must be finite and > 0, got {dt}")
+def sample(params, times, outputs=DEFAULT_OUTPUTS, tolerance: float = DEFAULT_TOLERANCE,
+           fmu: FMUDriver | None = None) -> pd.DataFrame:
+    """One run from rest, the outputs read at each of the increasing `times`
+    (nothing is recorded before the first).  Modes and switch counts are integers."""
     fmu = fmu or driver()
     dim, _ = _as_dimensional(params)
+    outputs = list(outputs)
+    times = np.asarray(times, float)
     fmu.start_dimensional(dim, tolerance)
-    if t_end / dt > MAX_SAMPLES:
-        raise ParameterError(f"t_end/dt = {t_end / dt:.3g} samples is more than {MAX_SAMPLES:.0e}: choose a larger dt")
-    n = int(math.floor(t_end / dt + 1e-9))
-    times = np.arange(n + 1) * dt
-    data = np.empty((n + 1, len(outputs)))
-    data[0] = fmu.get(list(outputs))
-    for k in range(1, n + 1):
-        fmu.advance(times[k])
-        data[k] = fmu.get(list(outputs))
-    frame = pd.DataFrame(data, columns=list(outputs))
+    data = np.empty((len(times), len(outputs)))
+    for k, t in enumerate(times):
+        fmu.advance(float(t))
+        data[k] = fmu.get(outputs)
+    frame = pd.DataFrame(data, columns=outputs)
     frame.insert(0, "time", times)
     for name in outputs:
         if name.endswith(".mode") or name.endswith(".switches"):
             frame[name] = frame[name].astype(int)
     return frame
+
+
+def simulate(params, t_end: float, dt: float = 0.05, outputs=DEFAULT_OUTPUTS,
+             tolerance: float = DEFAULT_TOLERANCE, fmu: FMUDriver | None = None) -> pd.DataFrame:
+    """Time history sampled every dt up to t_end (in dimensionless time for a
+    Dimensionless set, seconds for a Dimensional one)."""
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise ParameterError(f"t_end must be finite and > 0, got {t_end}")
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ParameterError(f"dt must be finite and > 0, got {dt}")
+    if t_end / dt > MAX_SAMPLES:
+        raise ParameterError(f"t_end/dt = {t_end / dt:.3g} samples is more than {MAX_SAMPLES:.0e}: choose a larger dt")
+    n = int(math.floor(t_end / dt + 1e-9))
+    return sample(params, np.arange(n + 1) * dt, outputs, tolerance, fmu)
 
 
 @dataclass
