@@ -164,7 +164,12 @@ def run_sweeps(cfg: Config, sweeps_dir: Path) -> dict[str, pd.DataFrame]:
     table = sweep_table(cfg)
     sets = table.pop("set").to_numpy()
     print(f"    {len(table)} points, {cfg.workers or os.cpu_count()} worker processes", flush=True)
-    res = run_sweep(table, out=None, executor="processes", workers=cfg.workers, quiet=True)
+    # A run that is interrupted keeps its finished points here and the next run
+    # resumes from them; a run that completes removes it, so a later run never
+    # reuses results of older Python code (the cache is keyed by the FMU only).
+    resume = sweeps_dir / f".{cfg.name}-sweep-in-progress.parquet"
+    res = run_sweep(table, out=resume, executor="processes", workers=cfg.workers)
+    resume.unlink(missing_ok=True)
     res["set"] = sets
     bad = res["error"].notna().sum()
     if bad:
