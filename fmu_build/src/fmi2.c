@@ -316,36 +316,33 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     return fmi2OK;
 }
 
+/* The FMU has no settable Integers and no Boolean or String variables at all. */
+static fmi2Status no_such_variables(fmi2Component c, const char *fn, const fmi2ValueReference vr[], size_t nvr) {
+    INSTANCE(c);
+    if (nvr == 0) return fmi2OK;
+    logmsg(inst, fmi2Error, "logStatusError", "%s: value reference %u is not available", fn, vr ? vr[0] : 0);
+    return fmi2Error;
+}
+
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    INSTANCE(c);
     (void)value;
-    if (nvr == 0) return fmi2OK;
-    logmsg(inst, fmi2Error, "logStatusError", "fmi2SetInteger: value reference %u is not settable", vr ? vr[0] : 0);
-    return fmi2Error;
+    return no_such_variables(c, "fmi2SetInteger", vr, nvr);
 }
-
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    INSTANCE(c);
     (void)value;
-    if (nvr == 0) return fmi2OK;
-    logmsg(inst, fmi2Error, "logStatusError", "fmi2GetBoolean: unknown value reference %u", vr ? vr[0] : 0);
-    return fmi2Error;
+    return no_such_variables(c, "fmi2GetBoolean", vr, nvr);
 }
-
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    return fmi2GetBoolean(c, vr, nvr, (fmi2Boolean *)value);
-}
-
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    INSTANCE(c);
     (void)value;
-    if (nvr == 0) return fmi2OK;
-    logmsg(inst, fmi2Error, "logStatusError", "fmi2GetString: unknown value reference %u", vr ? vr[0] : 0);
-    return fmi2Error;
+    return no_such_variables(c, "fmi2SetBoolean", vr, nvr);
 }
-
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    (void)value;
+    return no_such_variables(c, "fmi2GetString", vr, nvr);
+}
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    return fmi2GetString(c, vr, nvr, (fmi2String *)value);
+    (void)value;
+    return no_such_variables(c, "fmi2SetString", vr, nvr);
 }
 
 /* ---- optional features this FMU does not offer ------------------------------ */

@@ -95,6 +95,13 @@ _periods = number(int, at_least=2)
 _tolerance = number(float, above=0, below=1)
 
 
+def add_window_options(p: argparse.ArgumentParser) -> None:
+    """The averaging window of steady_state (SPEC section 4)."""
+    p.add_argument("--t-settle", type=_nonnegative, default=1500.0,
+                   help="dimensionless settling time before the window (default 1500)")
+    p.add_argument("--periods", type=_periods, default=20, help="excitation periods averaged over (default 20)")
+
+
 def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tolerance", type=_tolerance, default=None,
                    help="relative tolerance of the FMU's solver (default 1e-8)")
@@ -260,9 +267,7 @@ def build_parser() -> Parser:
     p = sub.add_parser("steady", help="average steady-state velocity V_s of one point (FMU)",
                        description="Simulate with the FMU, settle, and average X over whole periods (SPEC section 4).")
     add_parameter_options(p)
-    p.add_argument("--t-settle", type=_nonnegative, default=1500.0,
-                   help="dimensionless settling time before the window (default 1500)")
-    p.add_argument("--periods", type=_periods, default=20, help="excitation periods averaged over (default 20)")
+    add_window_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=cmd_steady)
@@ -276,6 +281,7 @@ def build_parser() -> Parser:
     p.add_argument("--out", default="-", help="CSV file to write (default: standard output)")
     add_run_options(p)
     p.set_defaults(func=cmd_simulate)
+
     p = sub.add_parser("average", help="steady state predicted by the averaging method (Sect. 3)",
                        description="All solutions (a, theta, V) of the averaged equations, their stability, "
                                    "and the validity conditions (21) of the approximation.")
@@ -292,8 +298,7 @@ def build_parser() -> Parser:
     add_parameter_options(p)
     p.add_argument("--line", type=_line_spec, metavar="NAME=START:STOP:COUNT",
                    help="a one-parameter line instead of a point (NAME: phi10, phi20, phi30, k, Omega, eps, beta)")
-    p.add_argument("--t-settle", type=_nonnegative, default=1500.0, help="dimensionless settling time (default 1500)")
-    p.add_argument("--periods", type=_periods, default=20, help="excitation periods averaged over (default 20)")
+    add_window_options(p)
     p.add_argument("--cm-oscillation", action="store_true",
                    help="include the forced ripple of the centre-of-mass velocity in the averaging ansatz")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
