@@ -29,15 +29,40 @@ typedef struct {
     bool tolerance_set; /* the parameter was set explicitly: setupExperiment must not override it */
 } Instance;
 
+/* Messages are formatted here and handed over with every '%' doubled, as a
+ * format string without arguments.  An importer that formats the message gets
+ * the same text as one that reads it verbatim, and none needs a process-global
+ * vararg proxy (fmpy's addLoggerProxy keeps one logger per process, which mixes
+ * up the messages of two instances and crashes once one of them is freed). */
+static void emit(const fmi2CallbackFunctions *cb, fmi2String name, fmi2Status status,
+                 const char *category, const char *fmt, va_list ap) {
+    char buf[512], esc[1024];
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    size_t j = 0;
+    for (size_t i = 0; buf[i] && j + 2 < sizeof esc; i++) {
+        if (buf[i] == '%') esc[j++] = '%';
+        esc[j++] = buf[i];
+    }
+    esc[j] = '\0';
+    cb->logger(cb->componentEnvironment, name, status, category, esc);
+}
+
+static void logcb(const fmi2CallbackFunctions *cb, fmi2String name, fmi2Status status,
+                  const char *category, const char *fmt, ...) {
+    if (!cb->logger) return;
+    va_list ap;
+    va_start(ap, fmt);
+    emit(cb, name, status, category, fmt, ap);
+    va_end(ap);
+}
+
 static void logmsg(Instance *inst, fmi2Status status, const char *category, const char *fmt, ...) {
     if (!inst->cb.logger) return;
     if (status == fmi2OK && !inst->logging) return;
-    char buf[512];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
+    emit(&inst->cb, inst->name, status, category, fmt, ap);
     va_end(ap);
-    inst->cb.logger(inst->cb.componentEnvironment, inst->name, status, category, "%s", buf);
 }
 
 static fmi2Status fail(Instance *inst, const char *fmt, const char *detail) {
@@ -86,15 +111,12 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!functions) return NULL;
     if (!instanceName) instanceName = "";
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
-        if (functions->logger)
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              "unknown fmuType %d", (int)fmuType);
+        logcb(functions, instanceName, fmi2Error, "logStatusError", "unknown fmuType %d", (int)fmuType);
         return NULL;
     }
     if (fmuGUID && strcmp(fmuGUID, MODEL_GUID) != 0) {
-        if (functions->logger)
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              "GUID %s does not match this binary's %s", fmuGUID, MODEL_GUID);
+        logcb(functions, instanceName, fmi2Error, "logStatusError", "GUID %s does not match this binary's %s",
+              fmuGUID, MODEL_GUID);
         return NULL;
     }
     Instance *inst = calloc(1, sizeof *inst);

@@ -8,14 +8,12 @@ from __future__ import annotations
 
 import os
 import shutil
-from ctypes import byref
 from pathlib import Path
 
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
 
 from .parameters import Dimensional
 
@@ -51,7 +49,10 @@ class FMUDriver:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(self._callbacks))  # formats the variadic C logger call
+        # No fmpy.logging.addLoggerProxy: it keeps one logger per process, so a second
+        # driver would receive this one's messages and a closed driver's dead callback
+        # would be called (a segfault).  The FMU hands over preformatted messages
+        # (every '%' doubled), so each instance's own callback reads them directly.
         self._fmu = FMU2Slave(guid=self.model_description.guid, unzipDirectory=self._unzipdir,
                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
                               instanceName="vibrodrive")
@@ -60,7 +61,7 @@ class FMUDriver:
         self.time = 0.0
 
     def _log(self, env, instance, status, category, message):
-        self.messages.append(message.decode("utf-8", "replace"))
+        self.messages.append(message.decode("utf-8", "replace").replace("%%", "%"))
 
     def _call(self, what: str, fn, *args):
         try:
