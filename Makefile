@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench clean
+.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -15,6 +15,8 @@ help:
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"
+	@echo "make dist             sdist and wheel (FMU inside) into dist/"
+	@echo "make dist-check       install the wheel with all dependencies into a fresh venv and run it elsewhere"
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,5 +49,15 @@ fmu-omc:
 bench: $(FMU)
 	$(PY) benchmarks/bench.py --out results/bench.md
 
+dist: $(VENV)/.installed
+	rm -rf dist
+	$(PY) -m build --outdir dist .
+
+# the full check of what test_packaging.py does with borrowed dependencies
+dist-check: dist
+	rm -rf build/dist-check && $(PYTHON) -m venv build/dist-check/venv
+	build/dist-check/venv/bin/pip install --quiet dist/*.whl
+	cd build/dist-check && venv/bin/vibrodrive steady --k 0.25 --phi 0 0 3.1 --json
+
 clean:
-	rm -rf build
+	rm -rf build dist

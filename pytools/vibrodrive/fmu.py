@@ -15,9 +15,10 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
+from . import resources
 from .parameters import Dimensional
 
-FMU_NAME = "VibroDrive_ThreeModuleSystem.fmu"
+FMU_NAME = resources.FMU_NAME
 
 
 class FMUError(RuntimeError):
@@ -25,11 +26,8 @@ class FMUError(RuntimeError):
 
 
 def default_fmu_path() -> Path:
-    """$VIBRODRIVE_FMU, else build/VibroDrive_ThreeModuleSystem.fmu of the source tree."""
-    env = os.environ.get("VIBRODRIVE_FMU")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / "build" / FMU_NAME
+    """$VIBRODRIVE_FMU, else the checkout's build/ FMU, else the one inside the installed package."""
+    return resources.fmu_path()
 
 
 class FMUDriver:

@@ -51,12 +51,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time as _time
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence
+
+from . import resources
 
 PACKAGE = "VibroDrive"
 DEFAULT_MODEL = "VibroDrive.ThreeModuleSystem"
@@ -66,8 +67,7 @@ EXAMPLES = ("VibroDrive.Examples.Fig17Uncontrolled", "VibroDrive.Examples.Fig17O
 # ── locating and compiling ──────────────────────────────────────────────────
 def modelica_root() -> Path:
     """Directory that contains the ``VibroDrive`` package directory."""
-    env = os.environ.get("VIBRODRIVE_MODELICA_PATH")
-    root = Path(env) if env else Path(__file__).resolve().parents[2] / "modelica"
+    root = resources.modelica_root()
     if not (root / PACKAGE / "package.mo").is_file():
         raise FileNotFoundError(
             f"{root / PACKAGE / 'package.mo'} not found; set VIBRODRIVE_MODELICA_PATH "
