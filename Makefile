@@ -33,10 +33,10 @@ test: $(FMU)
 	$(PY) -m pytest -q
 
 reproduce: $(FMU)
-	$(PY) -m vibrodrive.reproduce
+	$(PY) -m vibrodrive.paper.fang_xu_2012
 
 reproduce-quick: $(FMU)
-	$(PY) -m vibrodrive.reproduce --quick
+	$(PY) -m vibrodrive.paper.fang_xu_2012 --quick
 
 check-modelica: $(VENV)/.installed
 	$(PY) -m vibrodrive.modelica --check

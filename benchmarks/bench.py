@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from vibrodrive.parameters import Dimensionless
-from vibrodrive.simulation import steady_state
+from vibrodrive.fmu.simulation import steady_state
 
 OPTIMUM = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))
 
@@ -50,8 +50,8 @@ def best_of(fn, repeats: int) -> tuple[float, object]:
 
 
 def bench_steady(quick: bool) -> list[str]:
-    from vibrodrive.reference import steady_state_reference
-    from vibrodrive.simulation import driver
+    from vibrodrive.solvers.reference import steady_state_reference
+    from vibrodrive.fmu.simulation import driver
     driver()  # load the FMU once, outside the timing
     t_fmu, r_fmu = best_of(lambda: steady_state(OPTIMUM, t_settle=1500.0, periods=20), 3 if quick else 10)
     p = OPTIMUM
@@ -73,7 +73,7 @@ def bench_steady(quick: bool) -> list[str]:
 
 
 def bench_averaging(quick: bool) -> list[str]:
-    from vibrodrive.averaging import solve, solve_line
+    from vibrodrive.theory.averaging import solve, solve_line
     p = OPTIMUM
     t_one, _ = best_of(lambda: solve(p.eps, p.beta, p.Omega, p.k, p.phi), 5 if quick else 20)
     phi = np.column_stack([np.linspace(0, 2 * np.pi, 256), np.zeros(256), np.full(256, 3.0)])
@@ -92,8 +92,8 @@ def bench_averaging(quick: bool) -> list[str]:
 def bench_sweep(quick: bool) -> list[str]:
     """The Fig. 2(a) line on each executor, and the per-point cost and error of
     three ways of computing V_s, against a tight-tolerance FMU reference."""
-    from vibrodrive.reference import steady_state_reference
-    from vibrodrive.rk4 import steady_state_rk4
+    from vibrodrive.solvers.reference import steady_state_reference
+    from vibrodrive.paper.fang_xu_2012.rk4 import steady_state_rk4
     from vibrodrive.sweep import grid, run_sweep
     n = 32 if quick else 128
     table = grid({"k": 0.25, "phi20": 0.0, "phi30": 3.0}, {"phi10": np.linspace(0, 2 * np.pi, n)})
@@ -116,7 +116,7 @@ def bench_sweep(quick: bool) -> list[str]:
     params = [Dimensionless(k=0.25, phi=(f, 0.0, 3.0)) for f in table["phi10"]]
 
     # tight reference: the FMU at tolerance 1e-12, checked against scipy on a few points
-    from vibrodrive.simulation import driver
+    from vibrodrive.fmu.simulation import driver
     V_tight = np.array([steady_state(p, tolerance=1e-12, fmu=driver()).V for p in params])
     sample = params[:: max(1, n // (2 if quick else 4))]
     t = time.perf_counter()

@@ -1,4 +1,4 @@
-"""Tests of vibrodrive.analysis: the pure functions on hand-made frames, exactness of the
+"""Tests of vibrodrive.analysis.stickslip: the pure functions on hand-made frames, exactness of the
 stick boundaries on the FMU, and the paper's Sect. 4-5 claims about the orbits (Figs. 3-15,
 Results (1) and (2) of Sect. 5.3).  Numbers quoted in comments were measured with the
 FMU at t_settle = 1500, 20 periods (the defaults)."""
@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vibrodrive import analysis as an
-from vibrodrive import averaging as av
+from vibrodrive.analysis import stickslip as an
+from vibrodrive.theory import averaging as av
 from vibrodrive.parameters import Dimensionless
-from vibrodrive.simulation import steady_state
+from vibrodrive.fmu.simulation import steady_state
 
 P = Dimensionless()   # the paper's eps, beta, Omega (g = 10)
 

@@ -1,4 +1,4 @@
-"""Tests of vibrodrive.averaging (SPEC §5): closed-form averages against direct quadrature
+"""Tests of vibrodrive.theory.averaging (SPEC §5): closed-form averages against direct quadrature
 of the exact right-hand sides (35)/(36), the paper's optimum, resonance, validity, Fig. 2a."""
 import json
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vibrodrive import averaging as av
+from vibrodrive.theory import averaging as av
 
 PAPER = dict(eps=0.021273, beta=5.76923, Omega=1.1)
 SQ2 = np.sqrt(2.0)

@@ -1,4 +1,4 @@
-"""Tests of vibrodrive.compare: the paper's Figs. 2(a) and 5(a) (Examples 1 and 3:
+"""Tests of vibrodrive.analysis.compare: the paper's Figs. 2(a) and 5(a) (Examples 1 and 3:
 phi20 = 0, phi30 = 3, phi10 over [0, 2 pi], 64 points), averaging (SPEC's constant-V
 ansatz) against the FMU, with the mechanism labels of Sect. 5.  Margins measured with
 the defaults (t_settle = 1500, 20 periods) are quoted in the docstrings."""
@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from vibrodrive import averaging as av
-from vibrodrive.compare import compare_line, compare_point, format_table
+from vibrodrive.theory import averaging as av
+from vibrodrive.analysis.compare import compare_line, compare_point, format_table
 from vibrodrive.parameters import Dimensionless, ParameterError
 
 P = Dimensionless()

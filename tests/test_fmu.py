@@ -14,7 +14,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from vibrodrive.parameters import Dimensionless
-from vibrodrive.simulation import simulate, steady_state, steady_state_model_exchange
+from vibrodrive.fmu.simulation import simulate, steady_state, steady_state_model_exchange
 
 STICK_SLIP = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))  # module 2 sticks
 
@@ -96,7 +96,7 @@ def test_paper_stick_slip_claims(fmu):
 
 
 def _V_with_communication_step(fmu, params, step, tolerance):
-    from vibrodrive.simulation import averaging_window
+    from vibrodrive.fmu.simulation import averaging_window
     t0, _, t1 = averaging_window(params.period, 300.0, 10)
     fmu.start_dimensional(params.to_dimensional(), tolerance)
     n = 0

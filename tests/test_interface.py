@@ -9,7 +9,7 @@ import pytest
 
 from vibrodrive.modelica import flattened_variables, simulate as simulate_modelica
 from vibrodrive.parameters import Dimensionless
-from vibrodrive.simulation import simulate
+from vibrodrive.fmu.simulation import simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_build"))
 import model_description  # noqa: E402

@@ -8,10 +8,10 @@ import pytest
 from scipy.optimize import brentq
 
 try:
-    from vibrodrive.reference import PAPER, simulate_reference, steady_state_reference, stuck_time
+    from vibrodrive.solvers.reference import PAPER, simulate_reference, steady_state_reference, stuck_time
 except ImportError:  # running from a checkout without the package installed
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "pytools"))
-    from vibrodrive.reference import PAPER, simulate_reference, steady_state_reference, stuck_time
+    from vibrodrive.solvers.reference import PAPER, simulate_reference, steady_state_reference, stuck_time
 
 EPS, BETA, OMEGA = PAPER["eps"], PAPER["beta"], PAPER["Omega"]
 T = 2 * math.pi / OMEGA

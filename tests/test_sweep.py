@@ -16,7 +16,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from vibrodrive import sweep
-from vibrodrive.cli_sweep import main as sweep_main, parse_grid
+from vibrodrive.cli.sweep import main as sweep_main, parse_grid
 
 FAST = {"t_settle": 100.0, "phi20": 0.0, "phi30": 3.0}
 

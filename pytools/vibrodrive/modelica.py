@@ -58,6 +58,9 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+import rumoca
+
 PACKAGE = "VibroDrive"
 DEFAULT_MODEL = "VibroDrive.ThreeModuleSystem"
 EXAMPLES = ("VibroDrive.Examples.Fig17Uncontrolled", "VibroDrive.Examples.Fig17Optimal")
@@ -76,17 +79,9 @@ def modelica_root() -> Path:
     return root
 
 
-def _rumoca():
-    try:
-        import rumoca
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError("vibrodrive.modelica needs rumoca (pip install rumoca==0.10.2)") from exc
-    return rumoca
-
-
 @lru_cache(maxsize=4)
 def _session(root: str):
-    return _rumoca().Session(roots=[root])
+    return rumoca.Session(roots=[root])
 
 
 def _format_value(value: Any) -> str:
@@ -375,7 +370,6 @@ def simulate(
     ``termination``, rumoca's ``metrics``, the wall time ``wall_seconds`` and
     the ``parameters`` used. ``atol`` defaults to ``rtol * 1e-2``.
     """
-    rumoca = _rumoca()
     compiled = compile_model(model, parameters)
     config = rumoca.SimConfig(solver=solver, rtol=rtol, atol=rtol * 1e-2 if atol is None else atol,
                               dt=output_interval, max_wall_seconds=max_wall_seconds)
@@ -415,8 +409,6 @@ def length_scale(M=1.0, m=0.3, c=130.0, b=1.0, omega=11.0) -> float:
 
 def average_velocity(df, omega: float = 11.0, settle_fraction: float = 0.5) -> float:
     """Drift of X over a whole number of excitation periods after ``settle_fraction``."""
-    import numpy as np
-
     t = df["time"].to_numpy()
     x = df["X"].to_numpy()
     period = 2 * math.pi / omega
@@ -459,7 +451,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     failures = 0
-    rumoca = _rumoca()
     print(f"rumoca {rumoca.version()}, package {modelica_root() / PACKAGE}")
     for name in (DEFAULT_MODEL, *EXAMPLES):
         try:

@@ -29,9 +29,11 @@ into); NaN when none is (or the amplitude diverges), whether or not (21) holds.
 from __future__ import annotations
 
 import atexit
+import concurrent.futures
 import hashlib
 import itertools
 import math
+import multiprocessing
 import os
 import shutil
 import sys
@@ -44,8 +46,14 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+from tqdm import tqdm
 
-from .parameters import PAPER
+from .fmu.driver import FMUDriver, FMUError, default_fmu_path
+from .fmu.simulation import steady_state
+from .parameters import PAPER, Dimensionless
+from .theory.averaging import solve
 
 PARAMETERS = {"phi10": 0.0, "phi20": 0.0, "phi30": 0.0, "k": 0.25, "Omega": PAPER.Omega,
               "eps": PAPER.eps, "beta": PAPER.beta, "t_settle": 1500.0, "periods": 20.0}
@@ -108,7 +116,6 @@ _LOCK = threading.Lock()  # Dask runs tasks in threads; a driver serves one at a
 def _install(sha: str, path: str | None = None, data: bytes | None = None) -> None:
     """Make the FMU known in this process (writing `data` to a private temp dir,
     removed at exit) and instantiate one driver now, before the first chunk."""
-    from .fmu import FMUDriver
     if not os.path.exists(_FMU_FILES.get(sha, "")):
         if data is not None:
             folder = tempfile.mkdtemp(prefix="vibrodrive-fmu-")
@@ -123,9 +130,6 @@ def _install(sha: str, path: str | None = None, data: bytes | None = None) -> No
 
 
 def _point(p: dict, driver) -> dict:
-    from .averaging import solve
-    from .parameters import Dimensionless
-    from .simulation import steady_state
     start = time.perf_counter()
     row = {name: math.nan for name in RESULTS[:4]}
     row.update(switches=None, converged=None, V_averaging=math.nan, error=None)
@@ -150,7 +154,6 @@ def _point(p: dict, driver) -> dict:
 
 
 def _run_chunk(sha: str, points: list) -> list:
-    from .fmu import FMUDriver, FMUError
     with _LOCK:
         idle = _IDLE.setdefault(sha, [])
         driver = idle.pop() if idle else None
@@ -196,7 +199,6 @@ def __getattr__(name):
 # ---- client side ----
 
 def _fmu_file(fmu_path) -> tuple[Path, bytes, str]:
-    from .fmu import default_fmu_path
     path = Path(fmu_path) if fmu_path else default_fmu_path()
     if not path.exists():
         raise FileNotFoundError(f"FMU not found: {path} (build it with `make fmu`)")
@@ -205,8 +207,6 @@ def _fmu_file(fmu_path) -> tuple[Path, bytes, str]:
 
 
 def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
     table = pa.Table.from_pandas(frame, preserve_index=False)
     table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode()})
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -215,7 +215,6 @@ def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
 
 
 def _frame(rows: list, points: list) -> pd.DataFrame:
-    import pyarrow as pa
     frame = pd.DataFrame(points, columns=list(PARAMETERS)).astype(float)
     res = pd.DataFrame(rows, columns=RESULTS)
     res["switches"] = res["switches"].astype("Int64")
@@ -229,7 +228,6 @@ def _frame(rows: list, points: list) -> pd.DataFrame:
 
 def _load_done(out: Path, parts: Path, sha: str) -> dict:
     """Finished points of earlier runs: key -> result row."""
-    import pyarrow.parquet as pq
     files = sorted(parts.glob("part-*.parquet")) if parts.is_dir() else []
     # files being written when a run was killed
     for tmp in [*out.parent.glob(f".{out.name}.*.tmp"), *(parts.glob(".*.tmp") if parts.is_dir() else [])]:
@@ -262,7 +260,7 @@ def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
             client.register_plugin(sys.modules[__name__].FMUPlugin(sha, data))
             workers = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
         elif executor == "processes":
-            from concurrent.futures import ProcessPoolExecutor, as_completed
+            as_completed = concurrent.futures.as_completed
             workers = workers or os.cpu_count()
         # ~8 tasks per worker balance the load; the cap bounds what a kill can lose
         size = chunk_size or max(1, min(64, math.ceil(len(points) / (8 * (workers or 1)))))
@@ -273,9 +271,8 @@ def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
                 yield c, _run_chunk(sha, c), True
             return
         if executor == "processes":
-            import multiprocessing
             # spawn: the parent may run threads (tqdm, Dask), which fork does not survive
-            pool = ProcessPoolExecutor(min(workers, len(chunks)), multiprocessing.get_context("spawn"),
+            pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(chunks)), multiprocessing.get_context("spawn"),
                                        initializer=_install, initargs=(sha, str(path)))
             futures = {pool.submit(_run_chunk, sha, c): c for c in chunks}
         else:
@@ -304,7 +301,6 @@ def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", worker
     or "dask" (given `scheduler`, e.g. "tcp://host:8786"; implied by it).
     attrs: "computed" points run now, "reused" taken from `out`, "lost" with a dead worker.
     Local processes are spawned, so a script using them needs `if __name__ == "__main__":`."""
-    from tqdm import tqdm
     executor = "dask" if scheduler else executor
     if executor not in EXECUTORS:
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")

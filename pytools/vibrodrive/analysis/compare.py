@@ -1,6 +1,6 @@
 """Averaging prediction beside the FMU's simulation, point by point or along a line.
 
-A point costs one averaging solve (ms) and one `analysis.analyse` run (the steady
+A point costs one averaging solve (ms) and one `stickslip.analyse` run (the steady
 window sampled finely: V_s, stuck fractions, eta correlation, mechanism label), so
 the label is always backed by the simulated orbit, not by the phases alone.
 """
@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from . import analysis
-from .averaging import solve, solve_line
-from .parameters import N_MODULES, Dimensionless, ParameterError
+from ..parameters import N_MODULES, Dimensionless, ParameterError
+from ..theory.averaging import solve, solve_line
+from . import stickslip
 
 LINE_NAMES = ("phi10", "phi20", "phi30", "k", "Omega", "eps", "beta")
 V_ZERO = 1e-9   # |V_sim| below this is "no drift" (numerical zero of X's drift)
@@ -53,7 +53,7 @@ def compare_point(params: Dimensionless, t_settle: float = 1500.0, periods: int 
     p = params
     if averaging is None:
         averaging = solve(p.eps, p.beta, p.Omega, p.k, p.phi, cm_oscillation=cm_oscillation)
-    rep = analysis.analyse(p, t_settle, periods, fmu=fmu, samples_per_period=samples_per_period,
+    rep = stickslip.analyse(p, t_settle, periods, fmu=fmu, samples_per_period=samples_per_period,
                            averaging=averaging)
     t, X = rep.frame["time"].to_numpy(), rep.frame["X"].to_numpy()
     tm = rep.t0 + (periods // 2) * p.period

@@ -29,7 +29,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .parameters import N_MODULES, Dimensionless
+from ..fmu.simulation import averaging_window, sample
+from ..parameters import N_MODULES, Dimensionless
+from ..theory.averaging import solve
 
 STICK_MIN = 0.01
 IN_PHASE, ANTI_PHASE = 0.5, -0.5
@@ -233,7 +235,6 @@ def analyse_frame(frame: pd.DataFrame, params: Dimensionless, t0: float, periods
 def sample_window(params: Dimensionless, t0: float, t1: float, dt: float, tolerance: float = 1e-8,
                   fmu=None, outputs=None) -> pd.DataFrame:
     """Run from rest (the paper's start) to t0 unsampled, then sample every dt to t1."""
-    from .simulation import sample
     n = int(round((t1 - t0) / dt))
     return sample(params, t0 + (t1 - t0) * np.arange(n + 1) / n, outputs or window_outputs(), tolerance, fmu)
 
@@ -243,8 +244,6 @@ def analyse(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20, 
     """Simulate the steady window (the same window as `steady_state`) at
     samples_per_period samples a period and analyse it.  averaging: an
     AveragingResult for the classifier; solved here (a few ms) when None."""
-    from .averaging import solve
-    from .simulation import averaging_window
     t0, _, t1 = averaging_window(params.period, t_settle, periods)
     frame = sample_window(params, t0, t1, params.period / samples_per_period, tolerance, fmu)
     if averaging is None:

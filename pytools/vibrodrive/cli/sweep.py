@@ -16,8 +16,10 @@ import argparse
 import sys
 
 import numpy as np
+import pandas as pd
 
-from .cli import Parser, UsageError, number
+from ..sweep import PARAMETERS, complete, grid, run_sweep
+from ._common import Parser, UsageError, number, parse_linspace
 
 _workers_type = number(int, at_least=1)
 
@@ -29,7 +31,6 @@ def _fail(message: str):
 
 
 def _name(option: str, name: str) -> str:
-    from .sweep import PARAMETERS
     if name not in PARAMETERS:
         _fail(f"{option}: unknown parameter {name!r} (choose from {', '.join(PARAMETERS)})")
     return name
@@ -52,8 +53,6 @@ def parse_set(text: str) -> tuple[str, float]:
 
 def parse_grid(text: str) -> tuple[str, np.ndarray]:
     """NAME=START:STOP:COUNT -> (name, numpy.linspace(START, STOP, COUNT))."""
-    from .cli import parse_linspace
-    from .sweep import PARAMETERS
     try:
         return parse_linspace(text, PARAMETERS)
     except ValueError as e:
@@ -62,8 +61,6 @@ def parse_grid(text: str) -> tuple[str, np.ndarray]:
 
 def table_from(args):
     """The sweep's points from --set, --grid and --table."""
-    import pandas as pd
-    from .sweep import complete, grid
     fixed, axes = {}, {}
     for text in args.set or []:
         name, value = parse_set(text)
@@ -95,8 +92,7 @@ def table_from(args):
         _fail(f"--table: {e}")
 
 
-def cmd_sweep(args) -> int:
-    from .sweep import run_sweep
+def run(args) -> int:
     if args.serial and (args.scheduler or args.workers):
         _fail("--serial cannot be combined with --scheduler or --workers")
     if args.scheduler and args.workers:
@@ -135,7 +131,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--chunk-size", type=_workers_type, help="points per task (default: about 8 tasks per worker)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
-    p.set_defaults(func=cmd_sweep)
+    p.set_defaults(func=run)
     return p
 
 

@@ -15,7 +15,7 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-from .parameters import Dimensional
+from ..parameters import Dimensional
 
 FMU_NAME = "VibroDrive_ThreeModuleSystem.fmu"
 
@@ -29,7 +29,7 @@ def default_fmu_path() -> Path:
     env = os.environ.get("VIBRODRIVE_FMU")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "build" / FMU_NAME
+    return Path(__file__).resolve().parents[3] / "build" / FMU_NAME
 
 
 class FMUDriver:

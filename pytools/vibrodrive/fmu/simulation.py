@@ -11,9 +11,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
+from fmpy import simulate_fmu
 
-from .fmu import FMUDriver
-from .parameters import N_MODULES, Dimensional, Dimensionless, ParameterError
+from ..parameters import N_MODULES, Dimensional, Dimensionless, ParameterError
+from .driver import FMUDriver, default_fmu_path
 
 MODULE_FIELDS = ("x", "v", "mode", "R", "F", "xi")
 DEFAULT_OUTPUTS = (["X", "V", "eta[1]", "eta[2]", "W_friction", "W_actuator"]
@@ -166,9 +167,6 @@ def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0,
     """The same measurement through the FMU's Model Exchange interface, integrated
     by fmpy with SUNDIALS CVode: an independent integrator and event loop, used to
     cross-check the co-simulation solver."""
-    from fmpy import simulate_fmu
-    from .fmu import default_fmu_path
-
     times = averaging_window(params.period, t_settle, periods)
     result = simulate_fmu(str(fmu_path or default_fmu_path()), fmi_type="ModelExchange", solver="CVode",
                           start_values=params.to_dimensional().fmu_values(), stop_time=times[2],

@@ -1,7 +1,7 @@
-"""The paper's figures of Sects. 4-6, drawn from the data `reproduce` computes.
+"""The paper's figures of Sects. 4-6, drawn from the data the pipeline computes.
 
 Every figure function has the same signature, f(path, *, sweeps, avg_lines, wins, rk4,
-cfg), so `reproduce` can loop over FIGURES.  Groups:
+cfg), so the pipeline can loop over FIGURES.  Groups:
 
 * V_s over a phase line (Figs. 2, 5): FMU dots, averaging curve; Fig. 2(a) also shows
   the paper's own method (RK4, h = 0.01) where it was run.
@@ -23,7 +23,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt   # noqa: E402
 import numpy as np                # noqa: E402
 
-from .averaging import eta_from_averaging   # noqa: E402
+from ...theory.averaging import eta_from_averaging   # noqa: E402
+from .cases import LINES, PHI30_FAMILY     # noqa: E402
 
 SHOW_PERIODS = 5
 DPI = 110
@@ -59,7 +60,6 @@ def _shade_stuck(ax, f, i):
 # ---------------------------------------------------------------- Figs. 2 and 5
 
 def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
-    from .reproduce import LINES
     line = LINES[name]
     df, av = sweeps[name], avg_lines[name]
     vary = line["vary"]
@@ -221,7 +221,6 @@ def fig13(path, *, wins, **_):
 # ---------------------------------------------------------------- Fig. 16
 
 def _family(path, sweeps, cfg, kmin, kmax, label):
-    from .reproduce import PHI30_FAMILY
     df = sweeps["fig16"]
     ks = [k for k in sorted(df["k"].unique()) if kmin < k < kmax]
     fig, ax = plt.subplots(figsize=(9, 5), layout="constrained")

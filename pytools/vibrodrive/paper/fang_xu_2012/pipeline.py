@@ -1,15 +1,16 @@
 """Regenerate every figure of the paper's Sects. 4-6 and results/REPORT.md.
 
-    python -m vibrodrive.reproduce            # full grids (a few minutes on 2 cores)
-    python -m vibrodrive.reproduce --quick    # coarse grids, short windows (< 1 min)
-    python -m vibrodrive.reproduce --out DIR  # write DIR/figures, DIR/sweeps, DIR/REPORT.md
+    python -m vibrodrive.paper.fang_xu_2012            # full grids (make reproduce, ~75 s on 2 cores)
+    python -m vibrodrive.paper.fang_xu_2012 --quick    # coarse grids, short windows (< 1 min)
+    python -m vibrodrive.paper.fang_xu_2012 --out DIR  # write DIR/figures, DIR/sweeps, DIR/REPORT.md
 
 Pipeline: (1) one FMU sweep (`vibrodrive.sweep.run_sweep`) holding every V_s point of
 Figs. 2, 5, 16 and the k-scans behind Results (1)/(2), split afterwards into one Parquet
-file per figure; (2) the averaging curves along the same lines (`averaging.solve_line`);
+file per figure; (2) the averaging curves along the same lines (`theory.averaging.solve_line`);
 (3) sampled steady windows of the FMU for the time-history figures 3, 4, 6-15, 17, 18;
 (4) the paper's own method, fixed-step RK4 with h = 0.01 (`rk4.py`), against the FMU;
-(5) the figures; (6) the claims, evaluated from the numbers above, into REPORT.md.
+(5) the figures (`figures`); (6) the claims (`claims`), evaluated from the numbers above,
+into REPORT.md (`report`).
 The FMU (exact event-driven solution) is the numerical reference throughout.
 """
 from __future__ import annotations
@@ -25,9 +26,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .averaging import solve, solve_line
-from .parameters import N_MODULES, PAPER, Dimensional, Dimensionless
-from .simulation import averaging_window, sample, steady_state
+from ...fmu.simulation import averaging_window, sample, steady_state
+from ...parameters import N_MODULES, PAPER, Dimensionless
+from ...sweep import grid, run_sweep
+from ...theory.averaging import eta_from_averaging, solve, solve_line
+from . import claims, figures, report
+from .cases import CASES, KSCAN_POINTS, LINES, PHI30_FAMILY, fminus08, params_of
+from .rk4 import steady_state_rk4
 
 TWO_PI = 2 * math.pi
 
@@ -58,45 +63,9 @@ QUICK = Config("quick", n_line=37, k_family=(0.05, 0.15, 0.25, 0.35, 0.45, 0.55,
                n_family=37, n_diag=19, t_settle=1500.0, periods=10, samples_per_period=96,
                rk4_t_settle=800.0, rk4_periods=10, n_rk4_line=13, rk4_h_study=())
 
-# The paper's parameter points.  Lines: (name, k, which phase varies, the fixed phases).
-LINES = {
-    "fig02a": dict(k=0.25, vary="phi10", fixed={"phi20": 0.0, "phi30": 3.0}),
-    "fig02b": dict(k=0.25, vary="phi30", fixed={"phi10": 2.0, "phi20": 0.0}),
-    "fig05a": dict(k=0.75, vary="phi10", fixed={"phi20": 0.0, "phi30": 3.0}),
-    "fig05b": dict(k=0.75, vary="phi30", fixed={"phi10": 2.0, "phi20": 0.0}),
-}
-# Time-history cases: name -> (k, (phi10, phi20, phi30)); the figures that show them.
-CASES = {
-    "ex1": (0.25, (1.0, 0.0, 3.0)),        # Fig. 3
-    "ex2": (0.25, (2.0, 0.0, 4.0)),        # Fig. 4
-    "m1_k25": (0.25, (2.95, 0.0, 3.0)),    # Figs. 6, 8(a)
-    "m1_k75": (0.75, (2.95, 0.0, 3.0)),    # Figs. 7, 8(b)
-    "fig09": (0.25, (1.95, 0.0, 2.0)),
-    "fig10": (0.25, (1.0, 0.0, 1.0)),
-    "m2_k25": (0.25, (0.0, 0.0, 3.0)),     # Figs. 11, 13(a)
-    "m2_k75": (0.75, (0.0, 0.0, 3.0)),     # Figs. 12, 13(b)
-    "fig14": (0.25, (2.5, 0.0, 2.5)),
-    "fig15": (0.75, (2.5, 0.0, 2.5)),
-    "uncontrolled": (0.25, (0.0, 0.0, 0.0)),   # Figs. 17(a), 18(a)
-    "optimal": (0.25, (0.0, 0.0, 3.1)),        # Figs. 17(b), 18(b)
-}
-# k-scans at fixed phases (Results (1), (2)).
-KSCAN_POINTS = {"m2": (0.0, 0.0, 3.0), "opt": (0.0, 0.0, 3.1), "m1": (2.95, 0.0, 3.0), "fig14": (2.5, 0.0, 2.5)}
-PHI30_FAMILY = 3.1
-
 WINDOW_OUTPUTS = (["X", "V", "eta[1]", "eta[2]", "W_actuator", "W_friction"]
                   + [f"module[{i}].{f}" for f in ("x", "v", "mode", "F", "time_stuck", "switches")
                      for i in range(1, N_MODULES + 1)])
-
-
-def params_of(k, phi, eps=PAPER.eps, beta=PAPER.beta, Omega=PAPER.Omega) -> Dimensionless:
-    return Dimensionless(eps=eps, beta=beta, Omega=Omega, k=k, phi=tuple(float(p) for p in phi))
-
-
-def fminus08() -> tuple[float, float]:
-    """eps, beta if f- = 0.8 as Sect. 6 says (k = 0.25 kept: f+ = 0.2), L by eq. (25), g = 10."""
-    d = Dimensional(f_minus=0.8, f_plus=0.2).to_dimensionless()
-    return d.eps, d.beta
 
 
 class Progress:
@@ -133,7 +102,6 @@ class Progress:
 def sweep_table(cfg: Config) -> pd.DataFrame:
     """Every V_s point of the run in one table, column `set` naming the figure it is for.
     One run_sweep call for all of them: the worker processes start once."""
-    from .sweep import grid
     common = {"t_settle": cfg.t_settle, "periods": float(cfg.periods)}
     phis = np.linspace(0.0, TWO_PI, cfg.n_line)
     parts = []
@@ -160,7 +128,6 @@ def sweep_table(cfg: Config) -> pd.DataFrame:
 
 
 def run_sweeps(cfg: Config, sweeps_dir: Path) -> dict[str, pd.DataFrame]:
-    from .sweep import run_sweep
     table = sweep_table(cfg)
     sets = table.pop("set").to_numpy()
     print(f"    {len(table)} points, {cfg.workers or os.cpu_count()} worker processes", flush=True)
@@ -317,7 +284,6 @@ def _corr(a, b) -> float:
 
 def eta_error(w: Window) -> dict:
     """Averaging eta_1, eta_2 (eq. (30)) against the FMU over the window: RMS error / RMS."""
-    from .averaging import eta_from_averaging
     sols = w.averaging.stable_solutions() if w.averaging else []
     if not sols:
         return {"eta_rel_rms_1": float("nan"), "eta_rel_rms_2": float("nan")}
@@ -348,7 +314,6 @@ def histories(cfg: Config) -> dict[str, Window]:
 def rk4_study(cfg: Config, progress: Progress) -> dict:
     """V_s by RK4 h = 0.01 against the FMU (same window) for the Fig. 17 pair and a
     Fig. 2(a) line; for the pair also other h, to show the error's order."""
-    from .rk4 import steady_state_rk4
     pair = [params_of(*CASES["uncontrolled"]), params_of(*CASES["optimal"])]
     x = np.linspace(0.0, TWO_PI, cfg.n_rk4_line)
     line = [params_of(0.25, (p, 0.0, 3.0)) for p in x]
@@ -367,7 +332,7 @@ def rk4_study(cfg: Config, progress: Progress) -> dict:
 # ---------------------------------------------------------------- driver
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m vibrodrive.reproduce", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m vibrodrive.paper.fang_xu_2012", description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="coarse grids and short windows (< 1 min)")
     ap.add_argument("--out", type=Path, default=Path("results"), help="output directory (default results/)")
     ap.add_argument("--workers", type=int, default=None, help="sweep worker processes (default: all cores)")
@@ -379,12 +344,8 @@ def main(argv=None) -> int:
     fig_dir, sweeps_dir = out / "figures", out / "sweeps"
     fig_dir.mkdir(parents=True, exist_ok=True)
 
-    import matplotlib
-    matplotlib.use("Agg")
-    from . import figures, report
-
     prog = Progress()
-    print(f"vibrodrive.reproduce ({cfg.name}) -> {out}/", flush=True)
+    print(f"vibrodrive.paper.fang_xu_2012 ({cfg.name}) -> {out}/", flush=True)
     with prog.step("FMU sweeps (Figs. 2, 5, 16, k-scans)"):
         sweeps = run_sweeps(cfg, sweeps_dir)
     with prog.step("averaging along the lines of Figs. 2 and 5"):
@@ -405,13 +366,13 @@ def main(argv=None) -> int:
             func(fig_dir / f"{fname}.png", sweeps=sweeps, avg_lines=avg_lines, wins=wins, rk4=rk4, cfg=cfg)
             made.append(fname)
     with prog.step("claims -> REPORT.md"):
-        claims = report.build_claims(sweeps=sweeps, avg_pts=avg_pts, avg_lines=avg_lines, wins=wins,
+        found = claims.build_claims(sweeps=sweeps, avg_pts=avg_pts, avg_lines=avg_lines, wins=wins,
                                      rk4=rk4, cfg=cfg)
-        report.write_report(out / "REPORT.md", claims, cfg=cfg, figures=made, timings=prog.times,
+        report.write_report(out / "REPORT.md", found, cfg=cfg, figures=made, timings=prog.times,
                             total=prog.total, fig_dir=fig_dir, wins=wins)
-    n_agree = sum(c.verdict == "agreed" for c in claims)
-    print(f"{len(made)} figures in {fig_dir}/, {len(claims)} claims ({n_agree} agreed, "
-          f"{len(claims) - n_agree} disagreed) in {out / 'REPORT.md'}; total {prog.total:.1f}s", flush=True)
+    n_agree = sum(c.verdict == "agreed" for c in found)
+    print(f"{len(made)} figures in {fig_dir}/, {len(found)} claims ({n_agree} agreed, "
+          f"{len(found) - n_agree} disagreed) in {out / 'REPORT.md'}; total {prog.total:.1f}s", flush=True)
     return 0
 
 

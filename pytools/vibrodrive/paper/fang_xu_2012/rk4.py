@@ -36,8 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import Dimensionless
-from .simulation import averaging_window
+from ...fmu.simulation import averaging_window
+from ...parameters import Dimensionless
 
 # Stiffness of the free-free chain of unit springs: spring forces = x @ K.
 K = np.array([[-1.0, 1.0, 0.0],

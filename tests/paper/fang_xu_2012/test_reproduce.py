@@ -1,16 +1,16 @@
-"""`python -m vibrodrive.reproduce --quick` end to end, into a temporary directory."""
+"""`python -m vibrodrive.paper.fang_xu_2012 --quick` end to end, into a temporary directory."""
 import re
 import subprocess
 import sys
 
 import pytest
 
-from vibrodrive.figures import FIGURES
+from vibrodrive.paper.fang_xu_2012.figures import FIGURES
 
 # the paper's figures of Sects. 4-6, by file name
 EXPECTED = (["fig02a", "fig02b", "fig03", "fig04", "fig05a", "fig05b"]
             + [f"fig{n:02d}" for n in range(6, 16)] + ["fig16a", "fig16b", "fig16c", "fig17", "fig18"])
-# claims REPORT.md must cover (ids of report.build_claims), one per quantitative or
+# claims REPORT.md must cover (ids of claims.build_claims), one per quantitative or
 # qualitative statement of Sects. 4-7
 CLAIM_IDS = ["P1", "P2", "P3", "N1", "A-2a", "A-2a-stick", "A-2b", "A-2b-stick", "B1", "B-5a-trend", "B-5a-B",
              "B-5a-C", "B-5b-trend", "B-5b-B", "B-5b-C", "K0", "E1", "M1a", "M1b", "M1c", "M1d", "M1e", "M1f",
@@ -21,7 +21,7 @@ CLAIM_IDS = ["P1", "P2", "P3", "N1", "A-2a", "A-2a-stick", "A-2b", "A-2b-stick",
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
-    proc = subprocess.run([sys.executable, "-m", "vibrodrive.reproduce", "--quick", "--out", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "vibrodrive.paper.fang_xu_2012", "--quick", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return out, proc.stdout

@@ -1,0 +1,1 @@
+"""Reproductions of published work with the library; each paper is a subpackage."""
