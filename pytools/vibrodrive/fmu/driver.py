@@ -15,8 +15,8 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-from . import resources
-from .parameters import Dimensional
+from .. import resources
+from ..parameters import Dimensional
 
 FMU_NAME = resources.FMU_NAME
 
