@@ -162,7 +162,36 @@ def bench_sweep(quick: bool) -> list[str]:
     return lines
 
 
-SECTIONS = [bench_steady, bench_averaging, bench_sweep]
+def bench_reproduce_quick(quick: bool) -> list[str]:
+    """`reproduce --quick` end to end (was a `< 60 s` assert in tests/test_reproduce.py)."""
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "vibrodrive.reproduce", "--quick", "--out", out],
+                              capture_output=True, text=True)
+        wall = time.perf_counter() - t
+    ok = proc.returncode == 0
+    return ["## reproduce --quick", "",
+            f"`python -m vibrodrive.reproduce --quick`: {wall:.1f} s wall"
+            f"{'' if ok else ' (FAILED: ' + proc.stderr.strip().splitlines()[-1] + ')'}; "
+            f"target under 60 s: {'met' if ok and wall < 60 else 'NOT met'}.", ""]
+
+
+def bench_rumoca_fig17(quick: bool) -> list[str]:
+    """The Modelica package simulated by rumoca over 200 s for the Fig. 17 pair (was a
+    `< 60 s` assert in tests/test_modelica.py)."""
+    from vibrodrive import modelica as vm
+    t = time.perf_counter()
+    for model in ("VibroDrive.Examples.Fig17Uncontrolled", "VibroDrive.Examples.Fig17Optimal"):
+        vm.simulate(model, 200.0, None, 0.01)
+    wall = time.perf_counter() - t
+    return ["## rumoca, Fig. 17 pair", "",
+            f"Both Fig. 17 models over 200 s with rumoca: {wall:.1f} s; target under 60 s: "
+            f"{'met' if wall < 60 else 'NOT met'}.", ""]
+
+
+SECTIONS = [bench_steady, bench_averaging, bench_sweep, bench_reproduce_quick, bench_rumoca_fig17]
 
 
 def main(argv=None) -> int:

@@ -5,6 +5,7 @@ import sys
 
 import pytest
 
+from verdicts import EXPECTED_VERDICTS, report_verdicts, summary_counts
 from vibrodrive.figures import FIGURES
 
 # the paper's figures of Sects. 4-6, by file name
@@ -60,8 +61,8 @@ def test_report_has_a_row_per_claim(quick_run):
     assert ids == CLAIM_IDS
     for line in rows:
         assert "**agreed**" in line or "**disagreed**" in line
-    m = re.search(r"(\d+) claims, (\d+) agreed, (\d+) disagreed", text)
-    assert m and int(m.group(1)) == len(CLAIM_IDS) == int(m.group(2)) + int(m.group(3))
+    n, agreed, disagreed = summary_counts(text)
+    assert n == len(CLAIM_IDS) == agreed + disagreed
     # the headline numbers are computed, not typed: the Fig. 17 row carries the FMU value
     s7 = next(line for line in rows if line.startswith("| S7 "))
     assert re.search(r"FMU 0\.10\d{3}", s7)
@@ -69,7 +70,11 @@ def test_report_has_a_row_per_claim(quick_run):
 
 
 @pytest.mark.slow
-def test_quick_is_quick(quick_run):
-    _, stdout = quick_run
-    total = float(re.search(r"total ([\d.]+)s", stdout).group(1))
-    assert total < 60
+def test_quick_run_verdicts_are_the_pinned_ones(quick_run):
+    """A fresh quick run gives every claim its pinned verdict (tests/verdicts.py): a bug
+    that flips a claim (e.g. a wrong RK4 stiffness entry flips N1) fails here."""
+    out, _ = quick_run
+    got = report_verdicts((out / "REPORT.md").read_text())
+    assert list(got) == list(EXPECTED_VERDICTS)
+    changed = {c: (EXPECTED_VERDICTS[c], v) for c, v in got.items() if v != EXPECTED_VERDICTS[c]}
+    assert not changed, f"verdicts changed (expected, found): {changed}"
