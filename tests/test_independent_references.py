@@ -62,6 +62,22 @@ def test_fmu_matches_scipy_reference(fmu, k, phi, t_settle, sticks):
     assert s.switches >= 80  # the window is not a trivial one (measured 80 to 160)
 
 
+LOOSE_CASES = [(0.75, (0.0, 0.0, 3.0)), (0.75, (2.95, 0.0, 3.0)), (0.25, (0.0, 0.0, 3.1)), (0.25, (0.0, 0.0, 0.0))]
+
+
+@pytest.mark.parametrize("k,phi", LOOSE_CASES)
+def test_loose_tolerance_keeps_v_s(fmu, k, phi):
+    """tolerance = 1e-4 still gives V_s to 2e-4 relative (measured <= 6.6e-5), because
+    steps stay below an eighth of the period whatever the error control allows (with
+    T/2 the error is 2.6e-4 .. 3.3e-3).  The tight value is checked against the
+    reference above."""
+    p = Dimensionless(k=k, phi=phi)
+    loose = steady_state(p, t_settle=300.0, tolerance=1e-4, fmu=fmu)
+    tight = steady_state(p, t_settle=300.0, tolerance=1e-10, fmu=fmu)
+    assert loose.V == pytest.approx(tight.V, rel=2e-4)
+    assert loose.switches_per_module == tight.switches_per_module
+
+
 def test_fig17_optimum_from_both_solvers_is_the_papers():
     # the paper's 0.45 for phi = (0, 0, 3.1), from the reference alone (FMU: test_fmu)
     p = Dimensionless(k=0.25, phi=FIG17["optimal"])

@@ -1,0 +1,283 @@
+"""Mutation campaign (issue 12, item 4): `make mutation` -> results/mutation.md.
+
+Two parts, both on temporary copies of the project (the work tree is never touched):
+
+1. planted mutants (mutation/planted.py): each applied to its own copy, the FMU
+   rebuilt from the copy's C sources when a C file changed, the mutant's test subset
+   run with the copy's FMU and Python package first on the path; killed when pytest
+   fails (or the build fails: "stillborn").
+2. mutmut (pinned in pyproject's `mutation` extra) on the library's core Python
+   modules, in a copy laid out as mutmut expects (src/vibrodrive).
+
+    python mutation/run.py [--jobs 2] [--only ID ...] [--skip-mutmut] [--skip-planted]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from planted import C_TESTS, MUTANTS, Mutant  # noqa: E402
+from equivalent import EQUIVALENT  # noqa: E402
+
+FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
+MUTMUT_MODULES = ["parameters", "averaging", "analysis", "simulation"]
+MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/test_negative_cases.py",
+                "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
+                "-k", "not rk4 and not cli and not rebuilt and not chain_length and not model_exchange "
+                      "and not validate and not schema and not misuse and not simultaneous_switches_are_counted"]
+IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
+                                "figures", "sweeps", "*.egg-info")
+
+
+class SnippetNotFound(RuntimeError):
+    pass
+
+
+def copy_project(dest: Path) -> None:
+    shutil.copytree(ROOT, dest, ignore=IGNORE)
+    (dest / "build").mkdir()
+    shutil.copy2(ROOT / FMU_REL, dest / FMU_REL)
+
+
+def apply(m: Mutant, tree: Path) -> None:
+    path = tree / m.file
+    text = path.read_text()
+    n = text.count(m.original)
+    if n != 1:
+        raise SnippetNotFound(f"mutant {m.id}: the original snippet occurs {n} times in {m.file} "
+                              f"(expected once): retarget it in mutation/planted.py\n  snippet: {m.original!r}")
+    path.write_text(text.replace(m.original, m.replacement))
+
+
+def env_for(tree: Path) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(tree / "pytools") + os.pathsep + env.get("PYTHONPATH", "")
+    env["VIBRODRIVE_FMU"] = str(tree / FMU_REL)
+    env.pop("MUTANT_UNDER_TEST", None)
+    return env
+
+
+def pytest_cmd(tests) -> list[str]:
+    return [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:randomly", *tests]
+
+
+def first_failure(output: str) -> str:
+    for line in output.splitlines():
+        if line.startswith(("FAILED ", "ERROR ")):
+            return line.split(" - ")[0].split(" ", 1)[1]
+    return "?"
+
+
+@dataclass
+class PlantedResult:
+    mutant: Mutant
+    status: str        # killed, survived, stillborn, timeout
+    detail: str
+    seconds: float
+
+
+def run_planted(m: Mutant, timeout: float) -> PlantedResult:
+    t = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix=f"mut-{m.id}-") as tmp:
+        tree = Path(tmp) / "project"
+        copy_project(tree)
+        apply(m, tree)
+        env = env_for(tree)
+        if m.is_c:
+            b = subprocess.run([sys.executable, "fmu_build/build.py", "--out", str(tree / FMU_REL)], cwd=tree,
+                               env=env, capture_output=True, text=True)
+            if b.returncode != 0:
+                return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
+                                     time.perf_counter() - t)
+        try:
+            r = subprocess.run(pytest_cmd(m.tests), cwd=tree, env=env, capture_output=True, text=True,
+                               timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return PlantedResult(m, "timeout", f"tests ran over {timeout:.0f} s", time.perf_counter() - t)
+        status = "survived" if r.returncode == 0 else "killed"
+        detail = first_failure(r.stdout) if status == "killed" else r.stdout.strip().splitlines()[-1]
+        return PlantedResult(m, status, detail, time.perf_counter() - t)
+
+
+def baseline(tests, timeout: float) -> None:
+    """The unmutated copy must pass the tests the mutants are judged by."""
+    with tempfile.TemporaryDirectory(prefix="mut-baseline-") as tmp:
+        tree = Path(tmp) / "project"
+        copy_project(tree)
+        r = subprocess.run(pytest_cmd(tests), cwd=tree, env=env_for(tree), capture_output=True, text=True,
+                           timeout=timeout)
+        if r.returncode != 0:
+            raise SystemExit("baseline (no mutant) fails its tests:\n" + r.stdout[-3000:])
+
+
+# ── mutmut ──────────────────────────────────────────────────────────────────
+MUTMUT_PYPROJECT = """[tool.mutmut]
+source_paths = ["src"]
+only_mutate = [{modules}]
+also_copy = ["build", "results"]
+pytest_add_cli_args_test_selection = [{tests}]
+pytest_add_cli_args = ["-p", "no:cacheprovider"]
+
+[tool.pytest.ini_options]
+testpaths = ["tests"]
+markers = ["slow: longer runs (still part of make test)"]
+"""
+
+
+@dataclass
+class MutmutResult:
+    counts: dict            # module -> {status: n}
+    survivors: list         # (name, diff)
+    seconds: float
+    log_tail: str
+
+
+def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
+    t = time.perf_counter()
+    mutmut = Path(sys.executable).parent / "mutmut"
+    with tempfile.TemporaryDirectory(prefix="mutmut-") as tmp:
+        tree = Path(tmp)
+        shutil.copytree(ROOT / "pytools" / "vibrodrive", tree / "src" / "vibrodrive", ignore=IGNORE)
+        shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
+        (tree / "build").mkdir()
+        shutil.copy2(ROOT / FMU_REL, tree / FMU_REL)
+        (tree / "results").mkdir()
+        shutil.copy2(ROOT / "results" / "REPORT.md", tree / "results" / "REPORT.md")
+        q = lambda xs: ", ".join(f'"{x}"' for x in xs)  # noqa: E731
+        (tree / "pyproject.toml").write_text(MUTMUT_PYPROJECT.format(
+            modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(MUTMUT_TESTS)))
+        env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
+        env.pop("PYTHONPATH", None)
+        try:
+            run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
+                                 capture_output=True, text=True, timeout=timeout)
+            log = run.stdout + run.stderr
+        except subprocess.TimeoutExpired as e:
+            log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
+        res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
+                             capture_output=True, text=True)
+        counts, survivors = {}, []
+        for line in res.stdout.splitlines():
+            m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
+            if not m:
+                continue
+            name, module, status = m.group(1), m.group(2), m.group(3).strip()
+            counts.setdefault(module, {}).setdefault(status, 0)
+            counts[module][status] += 1
+            if status != "killed":
+                diff = subprocess.run([str(mutmut), "show", name], cwd=tree, env=env,
+                                      capture_output=True, text=True).stdout
+                survivors.append((name, status, diff))
+        tail = "\n".join(x for x in log.replace("\r", "\n").splitlines() if x.strip() and "⠋" not in x)[-1500:]
+        return MutmutResult(counts, survivors, time.perf_counter() - t, tail)
+
+
+def changed_lines(diff: str) -> tuple[str, str]:
+    minus = [x[1:].strip() for x in diff.splitlines() if x.startswith("-") and not x.startswith("---")]
+    plus = [x[1:].strip() for x in diff.splitlines() if x.startswith("+") and not x.startswith("+++")]
+    return " / ".join(minus), " / ".join(plus)
+
+
+# ── report ──────────────────────────────────────────────────────────────────
+def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | None, wall: float, jobs: int) -> None:
+    L = ["# Mutation testing", "",
+         f"Generated by `make mutation` (`python mutation/run.py --jobs {jobs}`) on "
+         f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {wall / 60:.1f} min wall on "
+         f"{os.cpu_count()} cores. Every mutant runs on a temporary copy of the project.", ""]
+    if planted:
+        killed = sum(r.status in ("killed", "timeout") for r in planted)
+        stillborn = sum(r.status == "stillborn" for r in planted)
+        live = len(planted) - stillborn
+        L += ["## Planted mutants (mutation/planted.py)", "",
+              f"**{killed} of {live} killed ({100 * killed / max(live, 1):.0f}%)**"
+              + (f", {stillborn} did not build" if stillborn else "") + ". Each is an exact snippet "
+              "replaced in one file; C mutants rebuild the FMU; the test subset runs with `-x`.", "",
+              "| id | file | planted bug | origin | result | first failing test | s |", "|---|---|---|---|---|---|---|"]
+        for r in planted:
+            eq = EQUIVALENT.get(r.mutant.id)
+            res = r.status + (f" (equivalent: {eq})" if eq and r.status == "survived" else "")
+            L.append(f"| {r.mutant.id} | `{r.mutant.file.split('/')[-1]}` | {r.mutant.what} | {r.mutant.source} | "
+                     f"**{res}** | `{r.detail}` | {r.seconds:.0f} |")
+        L.append("")
+    if mm:
+        tot = {}
+        for c in mm.counts.values():
+            for k, v in c.items():
+                tot[k] = tot.get(k, 0) + v
+        n = sum(tot.values())
+        killed = tot.get("killed", 0) + tot.get("timeout", 0)
+        eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
+        L += ["## mutmut on the core Python modules", "",
+              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in MUTMUT_MODULES)}, tests "
+              f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
+              f"**{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed, "
+              f"{len(eq)} of them argued equivalent below; kill rate counting equivalent ones as killed: "
+              f"{100 * (killed + len(eq)) / max(n, 1):.1f}%.", "",
+              "| module | " + " | ".join(sorted(tot)) + " |", "|---|" + "---|" * len(tot)]
+        for mod, c in sorted(mm.counts.items()):
+            L.append(f"| {mod} | " + " | ".join(str(c.get(k, 0)) for k in sorted(tot)) + " |")
+        L += ["", "### Not killed", "",
+              "Status as mutmut reports it; `equivalent` gives the argument where the mutant cannot "
+              "change any result, otherwise the mutant is a gap in the tests.", "",
+              "| mutant | status | original | mutated | equivalent? |", "|---|---|---|---|---|"]
+        cell = lambda s: s.replace("|", "\\|")[:160]  # noqa: E731
+        for name, status, diff in mm.survivors:
+            a, b = changed_lines(diff)
+            L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {EQUIVALENT.get(name, 'no: not analysed')} |")
+        L += ["", "mutmut's last lines:", "", "```", mm.log_tail, "```", ""]
+    path.write_text("\n".join(L))
+
+
+def mutmut_version() -> str:
+    from importlib.metadata import version
+    return version("mutmut")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only", nargs="*", help="planted mutant ids to run (default all)")
+    ap.add_argument("--skip-planted", action="store_true")
+    ap.add_argument("--skip-mutmut", action="store_true")
+    ap.add_argument("--timeout", type=float, default=600, help="seconds per planted mutant's tests")
+    ap.add_argument("--mutmut-timeout", type=float, default=1500, help="seconds for the whole mutmut run")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
+    args = ap.parse_args(argv)
+    t = time.perf_counter()
+    planted = []
+    if not args.skip_planted:
+        chosen = [m for m in MUTANTS if not args.only or m.id in args.only]
+        for m in chosen:  # every snippet checked before anything runs
+            n = (ROOT / m.file).read_text().count(m.original)
+            if n != 1:
+                raise SnippetNotFound(f"mutant {m.id}: the original snippet occurs {n} times in {m.file} "
+                                      "(expected once): retarget it in mutation/planted.py")
+        print("baseline: unmutated copy against the C mutants' tests ...", flush=True)
+        baseline(C_TESTS, args.timeout)
+        with ThreadPoolExecutor(args.jobs) as pool:
+            for r in pool.map(lambda m: run_planted(m, args.timeout), chosen):
+                print(f"  {r.mutant.id:32s} {r.status:9s} {r.seconds:5.0f}s  {r.detail}", flush=True)
+                planted.append(r)
+    mm = None
+    if not args.skip_mutmut:
+        print("mutmut ...", flush=True)
+        mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout)
+        print({k: v for k, v in mm.counts.items()}, flush=True)
+    write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
+    print(f"-> {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
