@@ -17,6 +17,9 @@ help:
 	@echo "make bench            speed benchmarks into results/bench.md"
 
 $(VENV)/.installed: pyproject.toml
+	@# ecospy (a co-simulation master of the tests) links against Debian's libtbb12
+	@ldconfig -p | grep -q 'libtbb\.so\.12' || { echo "installing libtbb12 (needed by ecospy)"; \
+	  apt-get install -y -qq libtbb12 >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libtbb12; }; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
