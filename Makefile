@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench clean
+.PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -15,6 +15,7 @@ help:
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"
+	@echo "make cross-check      FMI cross-check layout of the FMUs in build/cross-check/, validated (results/cross-check.md)"
 
 $(VENV)/.installed: pyproject.toml
 	@# ecospy (a co-simulation master of the tests) links against Debian's libtbb12
@@ -46,6 +47,9 @@ check-modelica: $(VENV)/.installed
 
 fmu-omc:
 	bash fmu_build/omc_export.sh
+
+cross-check: $(FMU)
+	$(PY) fmu_build/cross_check.py
 
 bench: $(FMU)
 	$(PY) benchmarks/bench.py --out results/bench.md
