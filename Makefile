@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
+.PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -17,8 +17,12 @@ help:
 	@echo "make bench            speed benchmarks into results/bench.md"
 	@echo "make dist             sdist and wheel (FMU inside) into dist/"
 	@echo "make dist-check       install the wheel with all dependencies into a fresh venv and run it elsewhere"
+	@echo "make cross-check      FMI cross-check layout of the FMUs in build/cross-check/, validated (results/cross-check.md)"
 
 $(VENV)/.installed: pyproject.toml
+	@# ecospy (a co-simulation master of the tests) links against Debian's libtbb12
+	@ldconfig -p | grep -q 'libtbb\.so\.12' || { echo "installing libtbb12 (needed by ecospy)"; \
+	  apt-get install -y -qq libtbb12 >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libtbb12; }; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
@@ -45,6 +49,9 @@ check-modelica: $(VENV)/.installed
 
 fmu-omc:
 	bash fmu_build/omc_export.sh
+
+cross-check: $(FMU)
+	$(PY) fmu_build/cross_check.py
 
 bench: $(FMU)
 	$(PY) benchmarks/bench.py --out results/bench.md
