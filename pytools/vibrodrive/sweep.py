@@ -14,12 +14,20 @@ Every file is written under a temporary name and renamed, so a kill at any insta
 leaves only whole files.  A (re)start reads both and computes only the points
 missing from them; a point is identified by its parameter values, and results of
 another FMU (its hash is in the Parquet metadata) are not reused.  The final file
-holds exactly the points of the latest table.  One sweep per `out` at a time.
+holds exactly the points of the latest table.
+
+One sweep per `out` at a time: a second one on the same `out` refuses at once
+(SweepBusy; the lock is an flock on .<out>.lock, so it dies with its process).
+Every file carries a digest of its rows; a part that is truncated or whose rows
+do not match its digest is set aside (renamed *.corrupt) and its points are
+recomputed, never read as data.  An output folder that cannot be written is an
+error (SweepError) before any point runs.
 
 A point that fails in the worker (ParameterError, FMUError, ...) is a result: its
-message goes to `error` and is persisted.  A worker that dies (segfault, lost Dask
-worker) is not the points' fault: they get an error row in the returned table but
-are not persisted, so a restart retries them.
+message goes to `error` and is persisted.  A worker that dies (segfault, killed,
+lost Dask worker) is not the points' fault: its chunk is run again, on a new
+process pool if the old one broke, up to `retries` times; only then do its points
+get an error row in the returned table, not persisted, so a restart retries them.
 
 V_averaging is V of the asymptotically stable solution of the averaged equations
 (averaging.solve at that point alone, so it does not depend on the chunking); when
@@ -30,6 +38,8 @@ from __future__ import annotations
 
 import atexit
 import concurrent.futures
+import errno
+import fcntl
 import hashlib
 import itertools
 import math
@@ -61,6 +71,15 @@ RESULTS = ["V", "stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3", "swi
            "converged", "V_averaging", "seconds", "error"]
 EXECUTORS = ("serial", "processes", "dask")
 _META = b"vibrodrive.fmu_sha256"
+_DIGEST = b"vibrodrive.rows_sha256"
+
+
+class SweepError(RuntimeError):
+    """The sweep cannot run as asked (e.g. its output folder cannot be written)."""
+
+
+class SweepBusy(SweepError):
+    """Another sweep is writing the same output."""
 
 
 def _check_names(names, what="parameter"):
@@ -206,9 +225,16 @@ def _fmu_file(fmu_path) -> tuple[Path, bytes, str]:
     return path, data, hashlib.sha256(data).hexdigest()
 
 
+def _digest(frame: pd.DataFrame) -> bytes:
+    """SHA-256 of a table's values and column names: what a reader checks a file against."""
+    h = hashlib.sha256("\x1f".join(map(str, frame.columns)).encode())
+    h.update(pd.util.hash_pandas_object(frame, index=False).to_numpy().tobytes())
+    return h.hexdigest().encode()
+
+
 def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
     table = pa.Table.from_pandas(frame, preserve_index=False)
-    table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode()})
+    table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode(), _DIGEST: _digest(frame)})
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     pq.write_table(table, tmp)
     os.replace(tmp, path)   # atomic: readers see the old file or the whole new one
@@ -236,22 +262,35 @@ def _load_done(out: Path, parts: Path, sha: str) -> dict:
     for f in ([out] if out.exists() else []) + files:
         try:
             table = pq.read_table(f)
-        except Exception as e:   # e.g. truncated by a crash of the machine: recompute its points
-            warnings.warn(f"ignoring unreadable {f}: {e}")
+            meta = table.schema.metadata or {}
+            frame = table.to_pandas()
+            if meta.get(_DIGEST) != _digest(frame):
+                raise ValueError("its rows do not match the digest written with them")
+        except Exception as e:   # truncated by a crash, flipped bits, foreign file: recompute
+            aside = f.with_name(f.name + ".corrupt")
+            os.replace(f, aside)
+            warnings.warn(f"{f} is damaged ({e}); moved to {aside.name}, its points are recomputed")
             continue
-        if (table.schema.metadata or {}).get(_META, b"").decode() != sha:
+        if meta.get(_META, b"").decode() != sha:
             stale += 1
             continue
-        frame = table.to_pandas()
         done.update(zip(_keys(frame), frame[RESULTS].to_dict("records")))
     if stale:
         warnings.warn(f"{stale} earlier result file(s) under {out} came from a different FMU; recomputing")
     return done
 
 
-def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
+def _lost(chunk: list, e: BaseException) -> list:
+    row = {name: math.nan for name in RESULTS}
+    row.update(switches=None, converged=None, error=f"worker failed: {type(e).__name__}: {e}")
+    return [dict(row) for _ in chunk]
+
+
+def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size, retries=2):
     """Run `points` in chunks; yield (chunk, rows, persist) as chunks finish.  The
-    pool or cluster connection lives for the whole sweep, not per chunk."""
+    pool or cluster connection lives for the whole sweep, not per chunk; a chunk
+    whose worker died runs again (a broken process pool is replaced), `retries`
+    times at most, so every point is yielded exactly once."""
     client = pool = None
     try:
         if executor == "dask":
@@ -270,21 +309,33 @@ def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
             for c in chunks:
                 yield c, _run_chunk(sha, c), True
             return
-        if executor == "processes":
-            # spawn: the parent may run threads (tqdm, Dask), which fork does not survive
-            pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(chunks)), multiprocessing.get_context("spawn"),
-                                       initializer=_install, initargs=(sha, str(path)))
-            futures = {pool.submit(_run_chunk, sha, c): c for c in chunks}
-        else:
-            futures = {client.submit(_run_chunk, sha, c, pure=False): c for c in chunks}
-        for f in as_completed(futures):
-            try:
-                rows, persist = f.result(), True
-            except Exception as e:   # the worker died: not the points' fault, so not persisted
-                row = {name: math.nan for name in RESULTS}
-                row.update(switches=None, converged=None, error=f"worker failed: {type(e).__name__}: {e}")
-                rows, persist = [dict(row) for _ in futures[f]], False
-            yield futures[f], rows, persist
+        tries = [0] * len(chunks)
+        queue = list(range(len(chunks)))
+        while queue:
+            if executor == "processes" and pool is None:
+                # spawn: the parent may run threads (tqdm, Dask), which fork does not survive
+                pool = concurrent.futures.ProcessPoolExecutor(
+                    min(workers, len(queue)), multiprocessing.get_context("spawn"),
+                    initializer=_install, initargs=(sha, str(path)))
+            submit = pool.submit if executor == "processes" else (
+                lambda fn, *a: client.submit(fn, *a, pure=False))
+            futures = {submit(_run_chunk, sha, chunks[i]): i for i in queue}
+            queue = []
+            for f in as_completed(futures):
+                i = futures[f]
+                try:
+                    rows = f.result()
+                except Exception as e:   # the worker died: not the points' fault
+                    if isinstance(e, concurrent.futures.process.BrokenProcessPool) and pool is not None:
+                        pool.shutdown(cancel_futures=True)
+                        pool = None
+                    tries[i] += 1
+                    if tries[i] <= retries:
+                        queue.append(i)
+                    else:
+                        yield chunks[i], _lost(chunks[i], e), False
+                    continue
+                yield chunks[i], rows, True
     finally:
         if pool:
             pool.shutdown(cancel_futures=True)
@@ -292,14 +343,55 @@ def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
             client.close()
 
 
+def _writable(out: Path) -> None:
+    """Fail before any work if `out` cannot be written."""
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out.parent, prefix=f".{out.name}.", suffix=".probe"):
+            pass
+    except OSError as e:
+        raise SweepError(f"cannot write the sweep's output {out}: {e.strerror or e}") from None
+    if out.exists() and out.is_dir():
+        raise SweepError(f"cannot write the sweep's output {out}: it is a directory")
+
+
+class _OutputLock:
+    """flock on .<out>.lock for the whole sweep; released by the kernel if the process dies."""
+
+    def __init__(self, out: Path):
+        self.out, self.path = out, out.with_name(f".{out.name}.lock")
+        self.fd = None
+
+    def __enter__(self):
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as e:
+            holder = os.pread(self.fd, 64, 0).decode(errors="replace").strip() or "?"
+            os.close(self.fd)
+            if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+                raise SweepBusy(f"another sweep (pid {holder}) is writing {self.out}: "
+                                "wait for it to finish or choose another output") from None
+            raise
+        os.ftruncate(self.fd, 0)
+        os.pwrite(self.fd, str(os.getpid()).encode(), 0)
+        return self
+
+    def __exit__(self, *exc):
+        os.ftruncate(self.fd, 0)
+        os.close(self.fd)   # the lock file stays: unlinking it would race a starting sweep
+
+
 def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", workers: int | None = None,
               scheduler: str | None = None, quiet: bool = False, fmu_path=None,
-              chunk_size: int | None = None) -> pd.DataFrame:
+              chunk_size: int | None = None, retries: int = 2) -> pd.DataFrame:
     """Run every point of `table`; the full result table in the input order.
 
     executor: "serial", "processes" (`workers` local processes, default all cores)
     or "dask" (given `scheduler`, e.g. "tcp://host:8786"; implied by it).
-    attrs: "computed" points run now, "reused" taken from `out`, "lost" with a dead worker.
+    attrs: "computed" points run now, "reused" taken from `out`, "lost" with a worker that
+    died `retries` + 1 times.  Raises SweepError if `out` cannot be written, SweepBusy if
+    another sweep is writing it.
     Local processes are spawned, so a script using them needs `if __name__ == "__main__":`."""
     executor = "dask" if scheduler else executor
     if executor not in EXECUTORS:
@@ -308,8 +400,16 @@ def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", worker
         raise ValueError("the dask executor needs a scheduler address")
     table = complete(table)
     path, data, sha = _fmu_file(fmu_path)
-    keys = _keys(table)
     out = Path(out) if out is not None else None
+    if out is None:
+        return _run(table, None, executor, workers, scheduler, quiet, path, data, sha, chunk_size, retries)
+    _writable(out)
+    with _OutputLock(out):
+        return _run(table, out, executor, workers, scheduler, quiet, path, data, sha, chunk_size, retries)
+
+
+def _run(table, out, executor, workers, scheduler, quiet, path, data, sha, chunk_size, retries) -> pd.DataFrame:
+    keys = _keys(table)
     parts = out.with_name(out.name + ".parts") if out else None
     results = _load_done(out, parts, sha) if out else {}
     reused = sum(k in results for k in set(keys))
@@ -320,7 +420,7 @@ def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", worker
     bar = tqdm(total=len(todo), desc="sweep", unit="pt", file=sys.stderr, smoothing=0.1,
                disable=quiet or not sys.stderr.isatty())
     with bar, closing(_execute(executor, list(todo.values()), sha, path, data, workers, scheduler,
-                               chunk_size)) as runs:
+                               chunk_size, retries)) as runs:
         for points, rows, persist in runs:
             results.update(zip((_key(p[n] for n in PARAMETERS) for p in points), rows))
             if persist and out:

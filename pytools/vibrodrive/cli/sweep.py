@@ -13,12 +13,13 @@ column and counted in the summary; they do not change the exit status.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 import numpy as np
 import pandas as pd
 
-from ..sweep import PARAMETERS, complete, grid, run_sweep
+from ..sweep import PARAMETERS, SweepError, complete, grid, run_sweep
 from ._common import Parser, UsageError, number, parse_linspace
 
 _workers_type = number(int, at_least=1)
@@ -38,9 +39,12 @@ def _name(option: str, name: str) -> str:
 
 def _number(option: str, text: str, what: str) -> float:
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         _fail(f"{option}: {what} is not a number: {text!r}")
+    if not math.isfinite(value):   # found by tests/test_cli_fuzz.py: k=inf ran the sweep
+        _fail(f"{option}: {what} must be finite, got {text!r}")
+    return value
 
 
 def parse_set(text: str) -> tuple[str, float]:
@@ -82,6 +86,9 @@ def table_from(args):
         _fail(f"--table: cannot read {args.table}: {e}")
     for column in table.columns:
         _name("--table", column)
+        values = pd.to_numeric(table[column], errors="coerce")
+        if not np.isfinite(values).all():
+            _fail(f"--table: column {column} of {args.table} holds values that are not finite numbers")
         if column in fixed:
             _fail(f"--set: {column} is also a column of --table")
     for name, value in fixed.items():
@@ -105,6 +112,8 @@ def run(args) -> int:
                            chunk_size=args.chunk_size)
     except FileNotFoundError as e:
         _fail(f"--fmu: {e}")
+    except SweepError as e:   # output not writable, or another sweep is writing it
+        _fail(f"--out: {e}")
     failed = result["error"].notna()
     lost = result.attrs.get("lost", 0)
     where = (f"{lost} lost with their worker, finished parts kept beside {args.out}: run again to retry them"
