@@ -19,3 +19,14 @@ def fmu(fmu_path):
     from vibrodrive.fmu import FMUDriver
     with FMUDriver(fmu_path) as driver:
         yield driver
+
+
+@pytest.fixture(scope="session")
+def five_module_fmu(tmp_path_factory):
+    """The FMU built for a five-module chain (`build.py --modules 5`)."""
+    import subprocess
+    import sys
+    out = tmp_path_factory.mktemp("five") / "five.fmu"
+    subprocess.run([sys.executable, str(ROOT / "fmu_build" / "build.py"), "--modules", "5", "--out", str(out)],
+                   check=True, capture_output=True, timeout=300)
+    return out

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from vibrodrive.parameters import Dimensionless, ParameterError
 from vibrodrive.theory import averaging as av
 
 PAPER = dict(eps=0.021273, beta=5.76923, Omega=1.1)
@@ -83,8 +84,8 @@ def test_closed_form_matches_quadrature(case):
     np.testing.assert_allclose(mr, r_num, atol=tol)
     np.testing.assert_allclose(mc, c_num, atol=tol)
     np.testing.assert_allclose(ms, s_num, atol=tol)
-    p = av.Params(eps, beta, Om, k, phi, cm)
-    np.testing.assert_allclose(av.fbar(a, th, V, p), f_num, atol=tol * (1 + 1 / a))
+    p = Dimensionless(eps=eps, beta=beta, Omega=Om, k=k, phi=phi)
+    np.testing.assert_allclose(av.fbar(a, th, V, p, cm), f_num, atol=tol * (1 + 1 / a))
 
 
 def test_velocity_coefficients_match_derivative_of_positions():
@@ -142,11 +143,11 @@ def test_validity_flags():
     assert same.validity["y10_max"] < 1e-12
     assert not same.validity["y10_O1"] and not same.valid
     assert same.solutions == [] and "no steady-state" in same.message
-    near = av.validity(av.Params(**PAPER, k=0.25, phi=(2.9, 0.0, 3.0)))
+    near = av.validity(Dimensionless(**PAPER, k=0.25, phi=(2.9, 0.0, 3.0)))
     assert not near["y10_O1"]                                # |y10|max ~ 0.05
-    big_eps = av.validity(av.Params(0.2, 5.76923, 1.1, 0.25, (0, 0, 3.1)))
+    big_eps = av.validity(Dimensionless(eps=0.2, beta=5.76923, Omega=1.1, k=0.25, phi=(0, 0, 3.1)))
     assert not big_eps["eps_small"] and big_eps["beta_Omega2_O1"]
-    big_b = av.validity(av.Params(0.021273, 50.0, 1.1, 0.25, (0, 0, 3.1)))
+    big_b = av.validity(Dimensionless(eps=0.021273, beta=50.0, Omega=1.1, k=0.25, phi=(0, 0, 3.1)))
     assert not big_b["beta_Omega2_O1"] and not big_b["conditions_21"]
 
 
@@ -174,7 +175,7 @@ def test_eta_from_averaging_consistent_with_velocities():
     e1, e2 = av.eta_from_averaging(s, p, t)
     np.testing.assert_allclose((e1 + e2) / SQ2, s.a * np.sin(p.Omega * t + s.theta), atol=1e-12)
     h = 1e-6
-    de1 = (np.array(av.eta_from_averaging(s.to_dict(), p.to_dict(), t + h))
+    de1 = (np.array(av.eta_from_averaging(s.to_dict(), res.to_dict()["params"], t + h))
            - np.array(av.eta_from_averaging(s, p, t - h))) / (2 * h)
     C, S = av.velocity_coefficients(s.a, s.theta, p.eps, p.beta, p.Omega, p.phi)
     cs, sn = np.cos(p.Omega * t), np.sin(p.Omega * t)
@@ -200,8 +201,22 @@ def test_cm_oscillation_option_region_c():
     Reference simulation gives V_s ~ 0.012 at phi10 = 0 (module 2 partly stuck)."""
     plain = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0))
     ripple = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0), cm_oscillation=True)
-    assert plain.params.cm_oscillation is False and ripple.params.cm_oscillation is True
+    assert plain.cm_oscillation is False and ripple.cm_oscillation is True
     v0, v1 = plain.stable_solutions()[0].V, ripple.stable_solutions()[0].V
     assert 0.03 < v0 < 0.037 and 0.008 < v1 < 0.014
     line = av.solve_line(**PAPER, k=0.75, phi=[(0.0, 0.0, 3.0)], cm_oscillation=True)
     assert abs(line[0].solutions[0].V - v1) < 1e-9
+
+
+def test_averaging_is_for_three_modules_only():
+    with pytest.raises(ParameterError, match="three-module"):
+        av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1, 0.0, 0.0))
+
+
+def test_nearest_stable_picks_the_attractor_of_the_simulation():
+    res = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1))
+    stable = res.stable_solutions()
+    assert stable
+    for s in stable:
+        assert res.nearest_stable(s.V + 1e-3) is s
+    assert res.nearest_stable(float("nan")) is None

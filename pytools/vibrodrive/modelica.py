@@ -61,6 +61,10 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import rumoca
 
+from .parameters import Dimensional
+
+_PAPER_SI = Dimensional()   # the paper's dimensional case (48)-(51), g = 10
+
 PACKAGE = "VibroDrive"
 DEFAULT_MODEL = "VibroDrive.ThreeModuleSystem"
 EXAMPLES = ("VibroDrive.Examples.Fig17Uncontrolled", "VibroDrive.Examples.Fig17Optimal")
@@ -402,12 +406,12 @@ def simulate(
 
 
 # ── derived quantities used by the check and the tests ──────────────────────
-def length_scale(M=1.0, m=0.3, c=130.0, b=1.0, omega=11.0) -> float:
+def length_scale(M=_PAPER_SI.M, m=_PAPER_SI.m, c=_PAPER_SI.c, b=_PAPER_SI.b, omega=_PAPER_SI.omega) -> float:
     """The paper's length unit L, eq. (25) with |sin((phi10 - phi30)/2)| = 1."""
-    return math.sqrt(2.0) * m * b * omega**2 / abs((M + m) * omega**2 - c)
+    return Dimensional(M=M, m=m, c=c, b=b, omega=omega).length_scale()
 
 
-def average_velocity(df, omega: float = 11.0, settle_fraction: float = 0.5) -> float:
+def average_velocity(df, omega: float = _PAPER_SI.omega, settle_fraction: float = 0.5) -> float:
     """Drift of X over a whole number of excitation periods after ``settle_fraction``."""
     t = df["time"].to_numpy()
     x = df["X"].to_numpy()
@@ -421,7 +425,7 @@ def average_velocity(df, omega: float = 11.0, settle_fraction: float = 0.5) -> f
     return float((np.interp(t1, t, x) - np.interp(t0, t, x)) / (t1 - t0))
 
 
-def energy_residual(df, M=1.0, m=0.3, c=130.0, N=3):
+def energy_residual(df, M=_PAPER_SI.M, m=_PAPER_SI.m, c=_PAPER_SI.c, N=_PAPER_SI.n_modules):
     """W_actuator - W_friction - (change of kinetic + spring energy), per row.
 
     Kinetic energy counts bodies and internal masses (absolute velocity v + xi_dot).
@@ -468,7 +472,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"FAILED to compile {name}: {type(exc).__name__}: {exc}")
 
     L = length_scale()
-    time_unit = 1.0 / math.sqrt(130.0 / 1.3)  # seconds per dimensionless time unit
+    time_unit = _PAPER_SI.time_scale  # seconds per dimensionless time unit
     paper = {EXAMPLES[0]: 0.107, EXAMPLES[1]: 0.45}  # dimensionless V_s, Fang & Xu Fig. 17
     for name in EXAMPLES:
         try:

@@ -3,14 +3,16 @@ between them (SPEC section 2, the paper's eqs. (9) and (25)).
 
 Every velocity the paper quotes is in the dimensionless units, so the
 dimensionless set is what the rest of the package speaks; the dimensional set
-is what the FMU takes.
+is what the FMU takes.  A set has one phase per module; the paper's chain, and the
+defaults, have N_MODULES = 3, and an FMU built for another length takes as many
+phases as its modelDescription's N (`vibrodrive.fmu.FMUDriver.n_modules`).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
 
-N_MODULES = 3
+N_MODULES = 3   # the paper's chain: the length of the default phase vectors
 
 
 class ParameterError(ValueError):
@@ -35,9 +37,9 @@ def _phases(name: str, phi) -> tuple[float, ...]:
     try:
         phi = tuple(phi)
     except TypeError:
-        raise ParameterError(f"{name} must be {N_MODULES} phases, got {phi!r}") from None
-    if len(phi) != N_MODULES:
-        raise ParameterError(f"{name} must be {N_MODULES} phases, got {len(phi)}")
+        raise ParameterError(f"{name} must be a sequence of phases (one per module), got {phi!r}") from None
+    if not phi:
+        raise ParameterError(f"{name} must have one phase per module, got none")
     return tuple(_check(f"{name}[{i + 1}]", p) for i, p in enumerate(phi))
 
 
@@ -63,6 +65,10 @@ class Dimensional:
         object.__setattr__(self, "f_minus", _check("f_minus", self.f_minus, positive=True))
         object.__setattr__(self, "omega", _check("omega", self.omega, positive=True))
         object.__setattr__(self, "phi0", _phases("phi0", self.phi0))
+
+    @property
+    def n_modules(self) -> int:
+        return len(self.phi0)
 
     @property
     def time_scale(self) -> float:
@@ -122,6 +128,10 @@ class Dimensionless:
         object.__setattr__(self, "Omega", _check("Omega", self.Omega, positive=True))
         object.__setattr__(self, "k", _check("k", self.k, nonnegative=True))
         object.__setattr__(self, "phi", _phases("phi", self.phi))
+
+    @property
+    def n_modules(self) -> int:
+        return len(self.phi)
 
     @property
     def period(self) -> float:

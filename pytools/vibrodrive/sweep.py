@@ -1,7 +1,9 @@
 """Parameter sweeps: V_s from the FMU and the averaging prediction at many points.
 
 A sweep is a table with one row per point and one column per parameter (the CLI
-names in PARAMETERS; missing ones take the paper's defaults).  Points run in
+names of parameters(n): phi10 .. phiN0 for the FMU's N modules, k, Omega, eps, beta,
+t_settle, periods; missing ones take the paper's defaults).  Result columns follow
+the FMU's chain too (stuck_fraction_1 .. stuck_fraction_N).  Points run in
 chunks -- in this process, in local processes, or on a Dask cluster -- and each
 worker process keeps its FMU instance (keyed by the FMU's SHA-256) for all its
 points: unpacking and instantiating costs far more than one ~5 ms run.
@@ -23,8 +25,9 @@ are not persisted, so a restart retries them.
 
 V_averaging is V of the asymptotically stable solution of the averaged equations
 (averaging.solve at that point alone, so it does not depend on the chunking); when
-several are stable, the largest V (the fastest forward motion the system can settle
-into); NaN when none is (or the amplitude diverges), whether or not (21) holds.
+several are stable, the one nearest the simulated V (`AveragingResult.nearest_stable`,
+the rule every comparison uses); NaN when none is (or the amplitude diverges),
+whether or not (21) holds, and for chains other than the paper's three modules.
 """
 from __future__ import annotations
 
@@ -48,32 +51,46 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+from fmpy import read_model_description
 from tqdm import tqdm
 
-from .fmu.driver import FMUDriver, FMUError, default_fmu_path
+from .fmu.driver import FMUDriver, FMUError, chain_length, default_fmu_path
 from .fmu.simulation import steady_state
 from .parameters import PAPER, Dimensionless
 from .theory.averaging import solve
 
-PARAMETERS = {"phi10": 0.0, "phi20": 0.0, "phi30": 0.0, "k": 0.25, "Omega": PAPER.Omega,
-              "eps": PAPER.eps, "beta": PAPER.beta, "t_settle": 1500.0, "periods": 20.0}
-RESULTS = ["V", "stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3", "switches",
-           "converged", "V_averaging", "seconds", "error"]
+
+
+def parameters(n_modules: int = 3) -> dict:
+    """Parameter names of a sweep over an n-module chain, with their defaults."""
+    return {**{f"phi{i}0": 0.0 for i in range(1, n_modules + 1)}, "k": 0.25, "Omega": PAPER.Omega,
+            "eps": PAPER.eps, "beta": PAPER.beta, "t_settle": 1500.0, "periods": 20.0}
+
+
+def results(n_modules: int = 3) -> list:
+    """Result columns of a sweep over an n-module chain."""
+    return (["V"] + [f"stuck_fraction_{i}" for i in range(1, n_modules + 1)]
+            + ["switches", "converged", "V_averaging", "seconds", "error"])
+
+
+PARAMETERS = parameters(3)   # the paper's chain
+RESULTS = results(3)
 EXECUTORS = ("serial", "processes", "dask")
 _META = b"vibrodrive.fmu_sha256"
 
 
-def _check_names(names, what="parameter"):
-    unknown = [n for n in names if n not in PARAMETERS]
+def _check_names(names, n_modules: int, what="parameter"):
+    known = parameters(n_modules)
+    unknown = [n for n in names if n not in known]
     if unknown:
         raise ValueError(f"unknown {what}(s) {', '.join(map(repr, unknown))}; "
-                         f"choose from {', '.join(PARAMETERS)}")
+                         f"choose from {', '.join(known)}")
 
 
-def grid(fixed: dict, axes: dict) -> pd.DataFrame:
+def grid(fixed: dict, axes: dict, n_modules: int = 3) -> pd.DataFrame:
     """Product grid over `axes` (the first axis varies slowest); `fixed` and the
     defaults fill the other parameters.  One float column per parameter."""
-    _check_names(list(fixed) + list(axes))
+    _check_names(list(fixed) + list(axes), n_modules)
     both = set(fixed) & set(axes)
     if both:
         raise ValueError(f"parameter(s) both fixed and swept: {', '.join(sorted(both))}")
@@ -82,14 +99,15 @@ def grid(fixed: dict, axes: dict) -> pd.DataFrame:
     table = pd.DataFrame(rows, columns=list(axes), dtype=float)
     for name, value in fixed.items():
         table[name] = float(value)
-    return complete(table)
+    return complete(table, n_modules)
 
 
-def complete(table: pd.DataFrame) -> pd.DataFrame:
-    """The table with every parameter column (defaults filled), as floats, in PARAMETERS order."""
-    _check_names(table.columns, "column")
+def complete(table: pd.DataFrame, n_modules: int = 3) -> pd.DataFrame:
+    """The table with every parameter column (defaults filled), as floats, in the order
+    of parameters(n_modules)."""
+    _check_names(table.columns, n_modules, "column")
     out = pd.DataFrame(index=range(len(table)))
-    for name, default in PARAMETERS.items():
+    for name, default in parameters(n_modules).items():
         try:
             out[name] = pd.to_numeric(table[name]).to_numpy(dtype=float) if name in table else float(default)
         except (ValueError, TypeError) as e:
@@ -102,8 +120,8 @@ def _key(values) -> tuple:
     return tuple(repr(float(v)) for v in values)
 
 
-def _keys(table: pd.DataFrame) -> list:
-    return [_key(row) for row in table[list(PARAMETERS)].itertuples(index=False)]
+def _keys(table: pd.DataFrame, names) -> list:
+    return [_key(row) for row in table[list(names)].itertuples(index=False)]
 
 
 # ---- worker side: one FMU file per process, drivers reused for every point ----
@@ -131,22 +149,22 @@ def _install(sha: str, path: str | None = None, data: bytes | None = None) -> No
 
 def _point(p: dict, driver) -> dict:
     start = time.perf_counter()
-    row = {name: math.nan for name in RESULTS[:4]}
+    n = driver.n_modules
+    row = {name: math.nan for name in results(n)[:1 + n]}
     row.update(switches=None, converged=None, V_averaging=math.nan, error=None)
     try:
         params = Dimensionless(eps=p["eps"], beta=p["beta"], Omega=p["Omega"], k=p["k"],
-                               phi=(p["phi10"], p["phi20"], p["phi30"]))
+                               phi=tuple(p[f"phi{i}0"] for i in range(1, n + 1)))
         periods = int(p["periods"]) if float(p["periods"]).is_integer() else p["periods"]
         s = steady_state(params, t_settle=p["t_settle"], periods=periods, fmu=driver)
         row.update(V=s.V, switches=s.switches, converged=s.converged,
                    **{f"stuck_fraction_{i + 1}": f for i, f in enumerate(s.stuck_fraction)})
     except Exception as e:
         row["error"] = f"{type(e).__name__}: {e}"
-    if row["error"] is None:
+    if row["error"] is None and n == 3:   # the averaging is the three-module theory
         try:
-            res = solve(params.eps, params.beta, params.Omega, params.k, params.phi)
-            stable = [s.V for s in res.solutions if s.stable]
-            row["V_averaging"] = max(stable) if stable else math.nan
+            best = solve(params.eps, params.beta, params.Omega, params.k, params.phi).nearest_stable(s.V)
+            row["V_averaging"] = math.nan if best is None else best.V
         except Exception as e:
             row["error"] = f"averaging: {type(e).__name__}: {e}"
     row["seconds"] = time.perf_counter() - start
@@ -198,12 +216,13 @@ def __getattr__(name):
 
 # ---- client side ----
 
-def _fmu_file(fmu_path) -> tuple[Path, bytes, str]:
+def _fmu_file(fmu_path) -> tuple[Path, bytes, str, int]:
+    """The FMU's path, bytes, SHA-256 and chain length."""
     path = Path(fmu_path) if fmu_path else default_fmu_path()
     if not path.exists():
         raise FileNotFoundError(f"FMU not found: {path} (build it with `make fmu`)")
     data = path.read_bytes()
-    return path, data, hashlib.sha256(data).hexdigest()
+    return path, data, hashlib.sha256(data).hexdigest(), chain_length(read_model_description(str(path)))
 
 
 def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
@@ -214,9 +233,9 @@ def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
     os.replace(tmp, path)   # atomic: readers see the old file or the whole new one
 
 
-def _frame(rows: list, points: list) -> pd.DataFrame:
-    frame = pd.DataFrame(points, columns=list(PARAMETERS)).astype(float)
-    res = pd.DataFrame(rows, columns=RESULTS)
+def _frame(rows: list, points: list, n_modules: int) -> pd.DataFrame:
+    frame = pd.DataFrame(points, columns=list(parameters(n_modules))).astype(float)
+    res = pd.DataFrame(rows, columns=results(n_modules))
     res["switches"] = res["switches"].astype("Int64")
     res["converged"] = res["converged"].astype("boolean")
     # through Arrow, so the returned table has exactly the dtypes read_parquet gives;
@@ -226,7 +245,7 @@ def _frame(rows: list, points: list) -> pd.DataFrame:
     return table.set_column(i, "error", table["error"].cast(pa.string())).to_pandas()
 
 
-def _load_done(out: Path, parts: Path, sha: str) -> dict:
+def _load_done(out: Path, parts: Path, sha: str, n_modules: int) -> dict:
     """Finished points of earlier runs: key -> result row."""
     files = sorted(parts.glob("part-*.parquet")) if parts.is_dir() else []
     # files being written when a run was killed
@@ -243,13 +262,13 @@ def _load_done(out: Path, parts: Path, sha: str) -> dict:
             stale += 1
             continue
         frame = table.to_pandas()
-        done.update(zip(_keys(frame), frame[RESULTS].to_dict("records")))
+        done.update(zip(_keys(frame, parameters(n_modules)), frame[results(n_modules)].to_dict("records")))
     if stale:
         warnings.warn(f"{stale} earlier result file(s) under {out} came from a different FMU; recomputing")
     return done
 
 
-def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
+def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size, n_modules):
     """Run `points` in chunks; yield (chunk, rows, persist) as chunks finish.  The
     pool or cluster connection lives for the whole sweep, not per chunk."""
     client = pool = None
@@ -281,7 +300,7 @@ def _execute(executor, points, sha, path, data, workers, scheduler, chunk_size):
             try:
                 rows, persist = f.result(), True
             except Exception as e:   # the worker died: not the points' fault, so not persisted
-                row = {name: math.nan for name in RESULTS}
+                row = {name: math.nan for name in results(n_modules)}
                 row.update(switches=None, converged=None, error=f"worker failed: {type(e).__name__}: {e}")
                 rows, persist = [dict(row) for _ in futures[f]], False
             yield futures[f], rows, persist
@@ -306,28 +325,29 @@ def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", worker
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if executor == "dask" and not scheduler:
         raise ValueError("the dask executor needs a scheduler address")
-    table = complete(table)
-    path, data, sha = _fmu_file(fmu_path)
-    keys = _keys(table)
+    path, data, sha, n = _fmu_file(fmu_path)
+    table = complete(table, n)
+    names = list(parameters(n))
+    keys = _keys(table, names)
     out = Path(out) if out is not None else None
     parts = out.with_name(out.name + ".parts") if out else None
-    results = _load_done(out, parts, sha) if out else {}
-    reused = sum(k in results for k in set(keys))
-    todo = {k: p for k, p in zip(keys, table.to_dict("records")) if k not in results}
+    done = _load_done(out, parts, sha, n) if out else {}
+    reused = sum(k in done for k in set(keys))
+    todo = {k: p for k, p in zip(keys, table.to_dict("records")) if k not in done}
     if out:
         parts.mkdir(parents=True, exist_ok=True)
     lost = 0   # points whose worker died: in the returned table, never on disk
     bar = tqdm(total=len(todo), desc="sweep", unit="pt", file=sys.stderr, smoothing=0.1,
                disable=quiet or not sys.stderr.isatty())
     with bar, closing(_execute(executor, list(todo.values()), sha, path, data, workers, scheduler,
-                               chunk_size)) as runs:
+                               chunk_size, n)) as runs:
         for points, rows, persist in runs:
-            results.update(zip((_key(p[n] for n in PARAMETERS) for p in points), rows))
+            done.update(zip((_key(p[name] for name in names) for p in points), rows))
             if persist and out:
-                _write(_frame(rows, points), parts / f"part-{time.time_ns()}-{os.getpid()}.parquet", sha)
+                _write(_frame(rows, points, n), parts / f"part-{time.time_ns()}-{os.getpid()}.parquet", sha)
             lost += 0 if persist else len(points)
             bar.update(len(points))
-    result = _frame([results[k] for k in keys], table.to_dict("records"))
+    result = _frame([done[k] for k in keys], table.to_dict("records"), n)
     if out and lost:
         warnings.warn(f"{lost} point(s) lost with their worker; the parts under {parts} are kept: "
                       "run the sweep again to retry them")

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..parameters import N_MODULES, Dimensionless, ParameterError
+from ..parameters import Dimensionless, ParameterError
+from ..rules import window_velocity
 from ..theory.averaging import solve, solve_line
 from . import stickslip
 
@@ -27,15 +28,6 @@ def _with(params: Dimensionless, name: str, value: float) -> Dimensionless:
         phi[int(name[3]) - 1] = float(value)
         return params.with_(phi=tuple(phi))
     return params.with_(**{name: float(value)})
-
-
-def _pick(averaging, V_sim: float):
-    """The stable averaging solution to compare with: the one nearest the simulated V
-    (the simulation starts from rest and picks one attractor when several exist)."""
-    stable = averaging.stable_solutions()
-    if averaging.diverged or not stable:
-        return None
-    return min(stable, key=lambda s: abs(s.V - V_sim))
 
 
 def compare_point(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20, fmu=None,
@@ -54,12 +46,11 @@ def compare_point(params: Dimensionless, t_settle: float = 1500.0, periods: int 
     if averaging is None:
         averaging = solve(p.eps, p.beta, p.Omega, p.k, p.phi, cm_oscillation=cm_oscillation)
     rep = stickslip.analyse(p, t_settle, periods, fmu=fmu, samples_per_period=samples_per_period,
-                           averaging=averaging)
+                            averaging=averaging)
     t, X = rep.frame["time"].to_numpy(), rep.frame["X"].to_numpy()
-    tm = rep.t0 + (periods // 2) * p.period
-    Xm = float(np.interp(tm, t, X))
-    Va, Vb = (Xm - X[0]) / (tm - rep.t0), (X[-1] - Xm) / (rep.t1 - tm)
-    best = _pick(averaging, rep.V)
+    window = (rep.t0, rep.t0 + (periods // 2) * p.period, rep.t1)
+    converged = window_velocity(window, np.interp(window, t, X))[3]
+    best = averaging.nearest_stable(rep.V)
     V_avg = None if best is None else float(best.V)
     # a module stuck for good can leave V_sim ~ 1e-17: no meaningful relative error then
     rel = None if V_avg is None or abs(rep.V) < V_ZERO else (V_avg - rep.V) / abs(rep.V)
@@ -70,9 +61,9 @@ def compare_point(params: Dimensionless, t_settle: float = 1500.0, periods: int 
            "n_solutions": len(averaging.solutions), "n_stable": len(averaging.stable_solutions()),
            "a": None if best is None else float(best.a),
            "theta": None if best is None else float(best.theta),
-           "V_sim": rep.V, "converged": bool(abs(Va - Vb) <= 1e-3 * abs(rep.V) + 1e-5),
+           "V_sim": rep.V, "converged": converged,
            "abs_error": None if V_avg is None else V_avg - rep.V, "rel_error": rel}
-    for i in range(N_MODULES):
+    for i in range(p.n_modules):
         out[f"stuck{i + 1}"] = rep.stuck_fraction[i]
         out[f"stuck_min{i + 1}"] = float(rep.stuck_per_period[i].min())
         out[f"pattern{i + 1}"] = rep.patterns[i]

@@ -9,42 +9,41 @@ exactly its increase of time_stuck, so every boundary is located exactly wheneve
 a sampling interval holds at most one switch.  Intervals with several switches
 are resolved approximately and reported (`exact = False`).
 
-Thresholds (chosen here; SPEC leaves them open):
-- a module *sticks* when it is stuck for more than STICK_MIN = 1 % of the window:
-  below that the effect on V_s is under the averaging error itself, and the FMU's
-  event hysteresis makes grazing contacts of ~1e-6 of a period possible;
+Thresholds (chosen here; SPEC leaves them open): STICK_MIN and PHASE_NEAR are the
+shared rules of `vibrodrive.rules` (a module sticks when stuck > 1 % of the window;
+"phi10 ~ phi30" is |sin((phi10 - phi30)/2)| < 0.5, "|phi10 - phi30| ~ pi" the same with
+cos), and here
 - eta_1 and eta_2 are *in phase* when their correlation over the window is
   >= IN_PHASE = 0.5 and *anti-phase* when <= ANTI_PHASE = -0.5.  corr(eta1, eta2) =
   (|y1|^2 - |y20|^2) / (|y1|^2 + |y20|^2) for sinusoidal modes, so +-0.5 means one
   mode's amplitude is sqrt(3) times the other's: a clear dominance of the first
-  mode (mechanism 2, eq. (60)) or of the second (mechanism 1, eq. (56));
-- "phi10 ~ phi30" is |sin((phi10 - phi30)/2)| < PHASE_NEAR = 0.5 (|phi10 - phi30| < 60
-  degrees) and "|phi10 - phi30| ~ pi" is |cos((phi10 - phi30)/2)| < PHASE_NEAR.
+  mode (mechanism 2, eq. (60)) or of the second (mechanism 1, eq. (56)); a flat eta
+  (no spring deflection, e.g. equal phases) has no correlation (NaN, "mixed").
+The functions follow the chain length of the frame; the mechanisms (and the averaging)
+are the paper's, defined for three modules.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from ..fmu.simulation import averaging_window, sample
-from ..parameters import N_MODULES, Dimensionless
+from ..fmu.simulation import sample_window
+from ..parameters import Dimensionless
+from ..rules import PHASE_NEAR, STICK_MIN, averaging_window, correlation, phases_equal, phases_opposite, sticks
 from ..theory.averaging import solve
 
-STICK_MIN = 0.01
 IN_PHASE, ANTI_PHASE = 0.5, -0.5
-PHASE_NEAR = 0.5
 LETTER = {-1: "B", 0: "S", 1: "F"}
 LABELS = ("none", "mechanism 1", "mechanism 2", "averaging invalid", "other stick-slip")
 
 
-def window_outputs() -> list[str]:
+def window_outputs(n_modules: int = 3) -> list[str]:
     """FMU outputs the analysis needs."""
-    cols = ["X", "V", "eta[1]", "eta[2]"]
+    cols = ["X", "V"] + [f"eta[{j}]" for j in range(1, n_modules)]
     for f in ("x", "v", "mode", "time_stuck", "switches"):
-        cols += [f"module[{i}].{f}" for i in range(1, N_MODULES + 1)]
+        cols += [f"module[{i}].{f}" for i in range(1, n_modules + 1)]
     return cols
 
 
@@ -128,14 +127,13 @@ def switching_pattern(frame: pd.DataFrame, module: int, t_start: float, t_end: f
 
 
 def eta_correlation(frame: pd.DataFrame) -> float:
-    """Pearson correlation of eta_1 and eta_2 over the frame: +1 in phase, -1 anti-phase."""
-    e1, e2 = frame["eta[1]"].to_numpy(float), frame["eta[2]"].to_numpy(float)
-    e1, e2 = e1 - e1.mean(), e2 - e2.mean()
-    den = math.sqrt(float(e1 @ e1) * float(e2 @ e2))
-    return float(e1 @ e2 / den) if den > 0 else 0.0
+    """Pearson correlation of eta_1 and eta_2 over the frame: +1 in phase, -1 anti-phase,
+    NaN when either is flat."""
+    return correlation(frame["eta[1]"].to_numpy(float), frame["eta[2]"].to_numpy(float))
 
 
 def phase_relation(corr: float) -> str:
+    """in-phase / anti-phase / mixed (also for no correlation, NaN)."""
     return "in-phase" if corr >= IN_PHASE else "anti-phase" if corr <= ANTI_PHASE else "mixed"
 
 
@@ -148,16 +146,15 @@ def classify(stuck_fraction, eta_corr: float, phi, averaging=None) -> tuple[str,
     conditions (21) fail too (the stick is what the averaging cannot represent); other
     sticking -> "other stick-slip"; no sticking -> "averaging invalid" if (21) fails,
     else "none".  eta_corr may be None when nothing sticks (it is not needed then)."""
-    sticks = [i + 1 for i, s in enumerate(stuck_fraction) if s > STICK_MIN]
-    d = phi[0] - phi[2]
+    stuck = [i + 1 for i, s in enumerate(stuck_fraction) if sticks(s)]
     if averaging is not None and (averaging.diverged or not averaging.stable_solutions()):
         return "averaging invalid", averaging.message or "no stable averaging solution"
-    if sticks:
+    if stuck:
         rel = "unknown" if eta_corr is None else phase_relation(eta_corr)
-        what = f"modules {sticks} stick, eta {rel}" + ("" if eta_corr is None else f" (corr {eta_corr:+.2f})")
-        if set(sticks) <= {1, 3} and rel == "anti-phase" and abs(math.sin(d / 2)) < PHASE_NEAR:
+        what = f"modules {stuck} stick, eta {rel}" + ("" if eta_corr is None else f" (corr {eta_corr:+.2f})")
+        if set(stuck) <= {1, 3} and rel == "anti-phase" and phases_equal(phi[0], phi[2]):
             return "mechanism 1", what + ", phi10 ~ phi30"
-        if sticks == [2] and rel == "in-phase" and abs(math.cos(d / 2)) < PHASE_NEAR:
+        if stuck == [2] and rel == "in-phase" and phases_opposite(phi[0], phi[2]):
             return "mechanism 2", what + ", |phi10 - phi30| ~ pi"
         return "other stick-slip", what
     if averaging is not None and not averaging.valid:
@@ -188,7 +185,7 @@ class StickSlipReport:
     @property
     def sticking(self) -> tuple:
         """1-based numbers of the modules stuck more than STICK_MIN of the window."""
-        return tuple(i + 1 for i, s in enumerate(self.stuck_fraction) if s > STICK_MIN)
+        return tuple(i + 1 for i, s in enumerate(self.stuck_fraction) if sticks(s))
 
     @property
     def eta_relation(self) -> str:
@@ -216,7 +213,7 @@ def analyse_frame(frame: pd.DataFrame, params: Dimensionless, t0: float, periods
     t1 = t0 + periods * T
     w = frame[(frame["time"] >= t0 - 1e-9 * t1) & (frame["time"] <= t1 + 1e-9 * t1)]
     ivs, pers, pats, reps, exact = [], [], [], [], True
-    for i in range(1, N_MODULES + 1):
+    for i in range(1, params.n_modules + 1):
         iv, ex = stick_intervals(w, i)
         ivs.append(iv)
         exact &= ex
@@ -227,25 +224,23 @@ def analyse_frame(frame: pd.DataFrame, params: Dimensionless, t0: float, periods
     stuck = tuple(float(p.mean()) for p in pers)
     X = np.interp([t0, t1], w["time"], w["X"])
     corr = eta_correlation(w)
-    label, reason = classify(stuck, corr, params.phi, averaging)
+    if params.n_modules == 3:
+        label, reason = classify(stuck, corr, params.phi, averaging)
+    else:
+        label, reason = "none", "the mechanisms of Sect. 5 are defined for the three-module chain"
     return StickSlipReport(params, t0, t1, periods, float((X[1] - X[0]) / (t1 - t0)), tuple(ivs),
                            stuck, tuple(pers), tuple(pats), tuple(reps), corr, exact, label, reason, w)
-
-
-def sample_window(params: Dimensionless, t0: float, t1: float, dt: float, tolerance: float = 1e-8,
-                  fmu=None, outputs=None) -> pd.DataFrame:
-    """Run from rest (the paper's start) to t0 unsampled, then sample every dt to t1."""
-    n = int(round((t1 - t0) / dt))
-    return sample(params, t0 + (t1 - t0) * np.arange(n + 1) / n, outputs or window_outputs(), tolerance, fmu)
 
 
 def analyse(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20, fmu=None,
             samples_per_period: int = 128, averaging=None, tolerance: float = 1e-8) -> StickSlipReport:
     """Simulate the steady window (the same window as `steady_state`) at
     samples_per_period samples a period and analyse it.  averaging: an
-    AveragingResult for the classifier; solved here (a few ms) when None."""
-    t0, _, t1 = averaging_window(params.period, t_settle, periods)
-    frame = sample_window(params, t0, t1, params.period / samples_per_period, tolerance, fmu)
-    if averaging is None:
+    AveragingResult for the classifier; solved here (a few ms) when None (three
+    modules only)."""
+    t0, _, _ = averaging_window(params.period, t_settle, periods)
+    frame = sample_window(params, t_settle, periods, samples_per_period, window_outputs(params.n_modules),
+                          tolerance, fmu)
+    if averaging is None and params.n_modules == 3:
         averaging = solve(params.eps, params.beta, params.Omega, params.k, params.phi)
     return analyse_frame(frame, params, t0, periods, averaging)

@@ -41,8 +41,9 @@ def add_parameter_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--beta", type=float, help=f"excitation parameter beta (default {PAPER.beta:.6g})")
     g.add_argument("--Omega", type=float, help=f"excitation frequency Omega (default {PAPER.Omega:.6g})")
     g.add_argument("--k", type=float, help="friction ratio k = f+/f- (default 0.25)")
-    g.add_argument("--phi", type=float, nargs=3, metavar=("PHI10", "PHI20", "PHI30"),
-                   help="initial phases of the internal masses, rad (default 0 0 0)")
+    g.add_argument("--phi", type=float, nargs="+", metavar="PHI",
+                   help="initial phases of the internal masses, rad, one per module of the FMU's chain "
+                        "(default all 0; the paper's chain has three: PHI10 PHI20 PHI30)")
     d = p.add_argument_group("dimensional parameters (instead of the dimensionless ones; SI units)")
     defaults = Dimensional()
     for name, option in DIMENSIONAL_OPTIONS.items():
@@ -50,7 +51,13 @@ def add_parameter_options(p: argparse.ArgumentParser) -> None:
                        help=f"default {getattr(defaults, name):g}")
 
 
-def parameters_from(args) -> Dimensionless | Dimensional:
+def parameters_from(args, n_modules: int = 3) -> Dimensionless | Dimensional:
+    """The parameter set the options give, with one phase per module of an
+    n_modules chain (the FMU's, or the paper's three for the averaging)."""
+    if args.phi is not None and len(args.phi) != n_modules:
+        raise UsageError(f"{args.prog}: error: --phi: expected {n_modules} phases (one per module of the "
+                         f"chain), got {len(args.phi)}")
+    phi = tuple(args.phi) if args.phi is not None else (0.0,) * n_modules
     dim = {name: getattr(args, f"dim_{name}") for name in DIMENSIONAL_OPTIONS
            if getattr(args, f"dim_{name}") is not None}
     nondim = {name: getattr(args, name) for name in DIMENSIONLESS_OPTIONS if getattr(args, name) is not None}
@@ -59,12 +66,8 @@ def parameters_from(args) -> Dimensionless | Dimensional:
                          f"with dimensional options like {DIMENSIONAL_OPTIONS[next(iter(dim))]}")
     try:
         if dim:
-            if args.phi is not None:
-                dim["phi0"] = tuple(args.phi)
-            return Dimensional(**dim)
-        if args.phi is not None:
-            nondim["phi"] = tuple(args.phi)
-        return Dimensionless(**nondim)
+            return Dimensional(**dim, phi0=phi)
+        return Dimensionless(**nondim, phi=phi)
     except ParameterError as e:
         raise UsageError(f"{args.prog}: error: {option_for(str(e))}") from None
 
@@ -115,8 +118,8 @@ def driver_from(args):
         raise UsageError(f"{args.prog}: error: --fmu: cannot load {args.fmu or 'the FMU'}: {e}") from None
 
 
-def dimensionless_from(args) -> Dimensionless:
-    params = parameters_from(args)
+def dimensionless_from(args, n_modules: int = 3) -> Dimensionless:
+    params = parameters_from(args, n_modules)
     if isinstance(params, Dimensional):
         try:
             params = params.to_dimensionless()

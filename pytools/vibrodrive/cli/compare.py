@@ -40,8 +40,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    p = dimensionless_from(args)
     fmu = driver_from(args)
+    p = dimensionless_from(args, fmu.n_modules)
     if args.line:
         name, values = args.line
         with tqdm(total=len(values), desc="compare", unit="pt",

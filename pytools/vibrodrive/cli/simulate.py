@@ -21,8 +21,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    params = parameters_from(args)
     fmu = driver_from(args)
+    params = parameters_from(args, fmu.n_modules)
     frame = simulate(params, t_end=args.t_end, dt=args.dt, tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
     if args.out == "-":
         frame.to_csv(sys.stdout, index=False)

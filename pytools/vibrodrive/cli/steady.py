@@ -19,8 +19,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    params = parameters_from(args)
     fmu = driver_from(args)
+    params = parameters_from(args, fmu.n_modules)
     result = steady_state(params, t_settle=args.t_settle, periods=args.periods,
                           tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
     d = result.to_dict()

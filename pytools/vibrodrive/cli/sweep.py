@@ -18,7 +18,8 @@ import sys
 import numpy as np
 import pandas as pd
 
-from ..sweep import PARAMETERS, complete, grid, run_sweep
+from ..fmu.driver import fmu_chain_length
+from ..sweep import PARAMETERS, complete, grid, parameters, run_sweep
 from ._common import Parser, UsageError, number, parse_linspace
 
 _workers_type = number(int, at_least=1)
@@ -30,9 +31,9 @@ def _fail(message: str):
     raise UsageError(f"{PROG}: error: {message}")
 
 
-def _name(option: str, name: str) -> str:
-    if name not in PARAMETERS:
-        _fail(f"{option}: unknown parameter {name!r} (choose from {', '.join(PARAMETERS)})")
+def _name(option: str, name: str, names=PARAMETERS) -> str:
+    if name not in names:
+        _fail(f"{option}: unknown parameter {name!r} (choose from {', '.join(names)})")
     return name
 
 
@@ -43,37 +44,38 @@ def _number(option: str, text: str, what: str) -> float:
         _fail(f"{option}: {what} is not a number: {text!r}")
 
 
-def parse_set(text: str) -> tuple[str, float]:
-    """NAME=VALUE -> (name, value)."""
+def parse_set(text: str, names=PARAMETERS) -> tuple[str, float]:
+    """NAME=VALUE -> (name, value); NAME one of names (the sweep's parameters)."""
     name, sep, value = text.partition("=")
     if not sep or not name.strip():
         _fail(f"--set: expected NAME=VALUE, got {text!r}")
-    return _name("--set", name.strip()), _number("--set", value.strip(), f"value of {name.strip()}")
+    return _name("--set", name.strip(), names), _number("--set", value.strip(), f"value of {name.strip()}")
 
 
-def parse_grid(text: str) -> tuple[str, np.ndarray]:
+def parse_grid(text: str, names=PARAMETERS) -> tuple[str, np.ndarray]:
     """NAME=START:STOP:COUNT -> (name, numpy.linspace(START, STOP, COUNT))."""
     try:
-        return parse_linspace(text, PARAMETERS)
+        return parse_linspace(text, names)
     except ValueError as e:
         _fail(f"--grid: {e}")
 
 
-def table_from(args):
-    """The sweep's points from --set, --grid and --table."""
+def table_from(args, n_modules: int = 3):
+    """The sweep's points from --set, --grid and --table, for an n-module chain."""
+    names = parameters(n_modules)
     fixed, axes = {}, {}
     for text in args.set or []:
-        name, value = parse_set(text)
+        name, value = parse_set(text, names)
         if name in fixed:
             _fail(f"--set: {name} given twice")
         fixed[name] = value
     for text in args.grid or []:
-        name, values = parse_grid(text)
+        name, values = parse_grid(text, names)
         if name in axes or name in fixed:
             _fail(f"--grid: {name} given twice (or also in --set)")
         axes[name] = values
     if args.table is None:
-        return grid(fixed, axes)
+        return grid(fixed, axes, n_modules)
     if axes:
         _fail("--grid cannot be combined with --table")
     try:
@@ -81,13 +83,13 @@ def table_from(args):
     except (OSError, ValueError) as e:
         _fail(f"--table: cannot read {args.table}: {e}")
     for column in table.columns:
-        _name("--table", column)
+        _name("--table", column, names)
         if column in fixed:
             _fail(f"--set: {column} is also a column of --table")
     for name, value in fixed.items():
         table[name] = value
     try:
-        return complete(table)
+        return complete(table, n_modules)
     except ValueError as e:
         _fail(f"--table: {e}")
 
@@ -97,7 +99,13 @@ def run(args) -> int:
         _fail("--serial cannot be combined with --scheduler or --workers")
     if args.scheduler and args.workers:
         _fail("--workers cannot be combined with --scheduler (the cluster has its own workers)")
-    table = table_from(args)
+    try:
+        n_modules = fmu_chain_length(args.fmu)
+    except FileNotFoundError as e:
+        _fail(f"--fmu: {e}")
+    except Exception as e:  # not a zip, not an FMU, no N in its modelDescription, ...
+        _fail(f"--fmu: cannot read {args.fmu or 'the FMU'}: {e}")
+    table = table_from(args, n_modules)
     executor = "serial" if args.serial else "dask" if args.scheduler else "processes"
     try:
         result = run_sweep(table, out=args.out, executor=executor, workers=args.workers,
@@ -120,7 +128,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p = subparsers.add_parser("sweep", help="V_s and the averaging prediction over a parameter grid (Parquet)",
                               description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="fix a parameter (phi10 phi20 phi30 k Omega eps beta t_settle periods); repeatable")
+                   help="fix a parameter (phi10 .. phiN0 for the FMU's N modules, k Omega eps beta t_settle "
+                        "periods); repeatable")
     p.add_argument("--grid", action="append", metavar="NAME=START:STOP:COUNT",
                    help="sweep a parameter over numpy.linspace(START, STOP, COUNT); repeatable (product)")
     p.add_argument("--table", metavar="CSV", help="explicit points: a CSV file with one column per parameter")

@@ -3,6 +3,7 @@
 The FMU is unpacked and instantiated once per `FMUDriver`; each run resets the
 instance and sets new start values.  That reuse is what makes sweeps cheap:
 loading the shared library and parsing the modelDescription happen once.
+The chain length is the FMU's: its modelDescription's constant N (`n_modules`).
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-from ..parameters import Dimensional
+from ..parameters import Dimensional, ParameterError
 
 FMU_NAME = "VibroDrive_ThreeModuleSystem.fmu"
 
@@ -32,6 +33,35 @@ def default_fmu_path() -> Path:
     return Path(__file__).resolve().parents[3] / "build" / FMU_NAME
 
 
+def chain_length(model_description) -> int:
+    """Modules of the chain the FMU was built for: its constant N, which must agree with
+    its phi0[i] parameters (one per module)."""
+    variables = {v.name: v for v in model_description.modelVariables}
+    phases = sum(1 for name in variables if name.startswith("phi0["))
+    if "N" not in variables:
+        raise FMUError("the FMU's modelDescription has no variable N (number of modules)")
+    n = int(variables["N"].start)
+    if n < 1 or n != phases:
+        raise FMUError(f"the FMU's modelDescription has N = {n} but {phases} phases phi0[i]")
+    return n
+
+
+def fmu_chain_length(fmu_path=None) -> int:
+    """chain_length of an FMU file (reads only its modelDescription)."""
+    path = Path(fmu_path) if fmu_path else default_fmu_path()
+    if not path.exists():
+        raise FileNotFoundError(f"FMU not found: {path} (build it with `make fmu`)")
+    return chain_length(read_model_description(str(path)))
+
+
+def check_chain(params, n_modules: int) -> None:
+    """ParameterError unless the parameter set has one phase per module of the FMU."""
+    n = params.n_modules
+    if n != n_modules:
+        name = "phi0" if isinstance(params, Dimensional) else "phi"
+        raise ParameterError(f"{name} must be {n_modules} phases (the FMU's chain has {n_modules} modules), got {n}")
+
+
 class FMUDriver:
     """One Co-Simulation instance of the FMU, reused for many runs."""
 
@@ -44,6 +74,7 @@ class FMUDriver:
         self.model_description = read_model_description(self._unzipdir)
         self.vr = {v.name: v.valueReference for v in self.model_description.modelVariables}
         self.types = {v.name: v.type for v in self.model_description.modelVariables}
+        self.n_modules = chain_length(self.model_description)
         self.messages: list[str] = []
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
@@ -88,6 +119,7 @@ class FMUDriver:
         self.time = start_time
 
     def start_dimensional(self, params: Dimensional, tolerance: float | None = None) -> None:
+        check_chain(params, self.n_modules)
         values = params.fmu_values()
         if tolerance is not None:
             values["tolerance"] = tolerance

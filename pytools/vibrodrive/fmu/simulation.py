@@ -2,7 +2,8 @@
 
 Everything here takes dimensionless parameters (the paper's units) or a
 dimensional set; dimensionless runs use SPEC section 2's exact mapping, under
-which the FMU's seconds and metres are the dimensionless time and length.
+which the FMU's seconds and metres are the dimensionless time and length.  Outputs
+and result vectors have one entry per module of the FMU's chain (its N).
 """
 from __future__ import annotations
 
@@ -11,14 +12,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 import pandas as pd
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
-from ..parameters import N_MODULES, Dimensional, Dimensionless, ParameterError
-from .driver import FMUDriver, default_fmu_path
+from ..parameters import Dimensional, Dimensionless, ParameterError
+from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, window_velocity
+from .driver import FMUDriver, chain_length, check_chain, default_fmu_path
 
 MODULE_FIELDS = ("x", "v", "mode", "R", "F", "xi")
-DEFAULT_OUTPUTS = (["X", "V", "eta[1]", "eta[2]", "W_friction", "W_actuator"]
-                   + [f"module[{i}].{f}" for f in MODULE_FIELDS for i in range(1, N_MODULES + 1)])
 DEFAULT_TOLERANCE = 1e-8
 MAX_SAMPLES = 10_000_000  # rows of one time history; far beyond what fits a plot, not memory
 
@@ -33,6 +33,21 @@ def driver() -> FMUDriver:
     return _driver
 
 
+def default_outputs(n_modules: int) -> list[str]:
+    """What `simulate` records: centre, springs, energies and every module's state and forces."""
+    return (["X", "V"] + [f"eta[{j}]" for j in range(1, n_modules)] + ["W_friction", "W_actuator"]
+            + [f"module[{i}].{f}" for f in MODULE_FIELDS for i in range(1, n_modules + 1)])
+
+
+def steady_outputs(n_modules: int) -> list[str]:
+    """What `steady_state` reads at the window's start, middle and end."""
+    return (["X"] + [f"module[{i}].time_stuck" for i in range(1, n_modules + 1)]
+            + [f"module[{i}].switches" for i in range(1, n_modules + 1)])
+
+
+DEFAULT_OUTPUTS = default_outputs(3)   # the paper's chain
+
+
 def _as_dimensional(params) -> tuple[Dimensional, float]:
     """The FMU's parameter set and the dimensional seconds per dimensionless time unit."""
     if isinstance(params, Dimensionless):
@@ -42,13 +57,15 @@ def _as_dimensional(params) -> tuple[Dimensional, float]:
     raise TypeError(f"expected Dimensionless or Dimensional parameters, got {type(params).__name__}")
 
 
-def sample(params, times, outputs=DEFAULT_OUTPUTS, tolerance: float = DEFAULT_TOLERANCE,
+def sample(params, times, outputs=None, tolerance: float = DEFAULT_TOLERANCE,
            fmu: FMUDriver | None = None) -> pd.DataFrame:
     """One run from rest, the outputs read at each of the increasing `times`
-    (nothing is recorded before the first).  Modes and switch counts are integers."""
+    (nothing is recorded before the first).  Modes and switch counts are integers.
+    outputs default to default_outputs of the FMU's chain."""
     fmu = fmu or driver()
     dim, _ = _as_dimensional(params)
-    outputs = list(outputs)
+    check_chain(params, fmu.n_modules)
+    outputs = list(default_outputs(fmu.n_modules) if outputs is None else outputs)
     times = np.asarray(times, float)
     fmu.start_dimensional(dim, tolerance)
     data = np.empty((len(times), len(outputs)))
@@ -63,7 +80,7 @@ def sample(params, times, outputs=DEFAULT_OUTPUTS, tolerance: float = DEFAULT_TO
     return frame
 
 
-def simulate(params, t_end: float, dt: float = 0.05, outputs=DEFAULT_OUTPUTS,
+def simulate(params, t_end: float, dt: float = 0.05, outputs=None,
              tolerance: float = DEFAULT_TOLERANCE, fmu: FMUDriver | None = None) -> pd.DataFrame:
     """Time history sampled every dt up to t_end (in dimensionless time for a
     Dimensionless set, seconds for a Dimensional one)."""
@@ -101,59 +118,43 @@ class SteadyState:
         return d
 
 
-def averaging_window(period: float, t_settle: float, periods: int) -> tuple[float, float, float]:
-    """Window start (t_settle rounded up to a whole period), midpoint and end.
-
-    Starting on a whole period puts every window at the same phase of the
-    excitation, so windows of different runs are comparable."""
-    if not (t_settle >= 0 and math.isfinite(t_settle)):
-        raise ParameterError(f"t_settle must be finite and >= 0, got {t_settle}")
-    if int(periods) != periods or periods < 2:
-        raise ParameterError(f"periods must be an integer >= 2, got {periods}")
-    n0 = math.ceil(t_settle / period - 1e-12)
-    t0 = n0 * period
-    return t0, (n0 + periods // 2) * period, (n0 + periods) * period
-
-
-STEADY_OUTPUTS = (["X"] + [f"module[{i}].time_stuck" for i in range(1, N_MODULES + 1)]
-                  + [f"module[{i}].switches" for i in range(1, N_MODULES + 1)])
-
-
-def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = 1e-3,
-                   converge_atol: float = 1e-5, V_mps: bool = False) -> SteadyState:
-    """SteadyState from STEADY_OUTPUTS sampled at the window's start, middle and end.
+def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = CONVERGE_RTOL,
+                   converge_atol: float = CONVERGE_ATOL, V_mps: bool = False) -> SteadyState:
+    """SteadyState from steady_outputs(n) sampled at the window's start, middle and end.
     unit: the dimensionless velocity unit in the samples' units (1 when dimensionless);
     window times are in the samples' time unit, and t0, t1 are reported divided by
     ts = the time unit (1 when dimensionless)."""
     (t0, tm, t1), ts = window
     a, m, b = (np.asarray(x, float) for x in samples)
-    V_a, V_b = (m[0] - a[0]) / (tm - t0), (b[0] - m[0]) / (t1 - tm)
-    V_dim = (b[0] - a[0]) / (t1 - t0)
-    V = V_dim / unit
-    stuck = (b[1:1 + N_MODULES] - a[1:1 + N_MODULES]) / (t1 - t0)
-    sw = np.rint(b[1 + N_MODULES:] - a[1 + N_MODULES:]).astype(int)
-    converged = bool(abs(V_a - V_b) / unit <= converge_rtol * abs(V) + converge_atol)
+    n = (len(a) - 1) // 2
+    # X in dimensionless lengths per sample time unit: the velocities come out dimensionless
+    V, V_a, V_b, converged = window_velocity((t0, tm, t1), (a[0] / unit, m[0] / unit, b[0] / unit),
+                                             converge_rtol, converge_atol)
+    stuck = (b[1:1 + n] - a[1:1 + n]) / (t1 - t0)
+    sw = np.rint(b[1 + n:] - a[1 + n:]).astype(int)
     return SteadyState(V=float(V), stuck_fraction=tuple(float(x) for x in stuck), switches=int(sw.sum()),
                        switches_per_module=tuple(int(x) for x in sw), converged=converged,
-                       V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
-                       V_mps=float(V_dim) if V_mps else None)
+                       V_halves=(float(V_a), float(V_b)), t0=t0 / ts, t1=t1 / ts,
+                       V_mps=float(V * unit) if V_mps else None)
 
 
 def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
-                 tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = 1e-3,
-                 converge_atol: float = 1e-5, fmu: FMUDriver | None = None) -> SteadyState:
+                 tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = CONVERGE_RTOL,
+                 converge_atol: float = CONVERGE_ATOL, fmu: FMUDriver | None = None) -> SteadyState:
     """V_s = (X(t1) - X(t0)) / (t1 - t0) over `periods` excitation periods after
     t_settle (SPEC section 4), both in dimensionless time.  Converged when the
     two halves of the window give the same V within converge_rtol*|V| + converge_atol."""
     fmu = fmu or driver()
     dim, ts = _as_dimensional(params)
+    check_chain(params, fmu.n_modules)
     nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
     times = tuple(t * ts for t in averaging_window(nondim.period, t_settle, periods))
     fmu.start_dimensional(dim, tolerance)
     samples = []
+    outputs = steady_outputs(fmu.n_modules)
     for t in times:
         fmu.advance(t)
-        samples.append(fmu.get(STEADY_OUTPUTS))
+        samples.append(fmu.get(outputs))
     # dimensionless velocity unit in m/s: L / time unit
     unit = 1.0 if isinstance(params, Dimensionless) else dim.length_scale() / ts
     return _window_result((times, ts), samples, unit, converge_rtol, converge_atol,
@@ -162,16 +163,32 @@ def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
 
 def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
                                 rtol: float = 1e-10, samples_per_period: int = 8,
-                                converge_rtol: float = 1e-3, converge_atol: float = 1e-5,
+                                converge_rtol: float = CONVERGE_RTOL, converge_atol: float = CONVERGE_ATOL,
                                 fmu_path=None) -> SteadyState:
     """The same measurement through the FMU's Model Exchange interface, integrated
     by fmpy with SUNDIALS CVode: an independent integrator and event loop, used to
     cross-check the co-simulation solver."""
     times = averaging_window(params.period, t_settle, periods)
-    result = simulate_fmu(str(fmu_path or default_fmu_path()), fmi_type="ModelExchange", solver="CVode",
+    path = str(fmu_path or default_fmu_path())
+    check_chain(params, chain_length(read_model_description(path)))
+    outputs = steady_outputs(params.n_modules)
+    result = simulate_fmu(path, fmi_type="ModelExchange", solver="CVode",
                           start_values=params.to_dimensional().fmu_values(), stop_time=times[2],
                           relative_tolerance=rtol, output_interval=params.period / samples_per_period,
-                          output=list(STEADY_OUTPUTS))
+                          output=outputs)
     # the window's times are on the output grid; interp only absorbs rounding of the grid times
-    samples = [[np.interp(t, result["time"], result[name]) for name in STEADY_OUTPUTS] for t in times]
+    samples = [[np.interp(t, result["time"], result[name]) for name in outputs] for t in times]
     return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol)
+
+
+def sample_window(params, t_settle: float, periods: int, samples_per_period: int, outputs=None,
+                  tolerance: float = DEFAULT_TOLERANCE, fmu: FMUDriver | None = None) -> pd.DataFrame:
+    """The steady window of `steady_state` (t_settle rounded up to a whole period, then
+    `periods` periods), reached from rest unsampled and sampled `samples_per_period`
+    times a period.  Samples fall on the period boundaries, so per-period differences
+    of the FMU's cumulative outputs (time_stuck, switches, W_actuator) are exact."""
+    if int(samples_per_period) != samples_per_period or samples_per_period < 1:
+        raise ParameterError(f"samples_per_period must be an integer >= 1, got {samples_per_period}")
+    t0, _, _ = averaging_window(params.period, t_settle, periods)
+    n = int(periods) * int(samples_per_period)
+    return sample(params, t0 + params.period * np.arange(n + 1) / samples_per_period, outputs, tolerance, fmu)

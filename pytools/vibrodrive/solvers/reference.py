@@ -5,8 +5,9 @@ Each module is a stick/slip automaton (SPEC section 3), mode -1 backward, 0 stuc
 +1 forward.  Between mode switches the equations are smooth and are integrated by
 scipy's DOP853; every switching surface of the current mode combination is a terminal
 ``solve_ivp`` event, and the integration restarts after every switch.  Only scipy and
-the SPEC are used, nothing is shared with the Modelica model, so the two can check
-each other.
+the SPEC are used for the dynamics, nothing is shared with the FMU or the Modelica
+model, so they can check each other; the paper's parameters and the steady-state
+window and its convergence test are the shared ones (`parameters`, `rules`).
 """
 import math
 from dataclasses import dataclass, field
@@ -14,15 +15,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..parameters import PAPER as _PAPER
+from ..parameters import Dimensional
+from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, window_velocity
+
 TWO_PI = 2.0 * math.pi
 
 
 def paper_parameters(g=10.0):
     """eps, beta, Omega of the paper's examples (48)-(51) with L from (25); g = 10 (SPEC 1)."""
-    M, m, c, b, omega, f_minus = 1.0, 0.3, 130.0, 1.0, 11.0, 0.4
-    L = math.sqrt(2.0) * m * b * omega**2 / abs((M + m) * omega**2 - c)
-    return dict(eps=f_minus * (M + m) * g / (c * L), Omega=omega * math.sqrt((M + m) / c),
-                beta=m * c * b / ((M + m) ** 2 * g * f_minus))
+    p = _PAPER if g == 10.0 else Dimensional(g=g).to_dimensionless()
+    return dict(eps=p.eps, Omega=p.Omega, beta=p.beta)
 
 
 PAPER = paper_parameters()  # eps = 0.021273, beta = 5.76923, Omega = 1.1
@@ -212,21 +215,19 @@ def stuck_time(result, t0, t1):
 
 
 def steady_state_reference(eps, beta, Omega, k, phi, t_settle=1500.0, periods=20, rtol=1e-10,
-                           atol=1e-12, conv_tol=1e-3):
-    """Average steady-state velocity V_s (SPEC 4) over `periods` whole periods after t_settle.
+                           atol=1e-12, converge_rtol=CONVERGE_RTOL, converge_atol=CONVERGE_ATOL):
+    """Average steady-state velocity V_s (SPEC 4) over the window of `steady_state`:
+    `periods` whole periods from t_settle rounded up to a whole period.
 
-    converged: V over the first periods//2 periods and over the rest agree within
-    conv_tol * max(|V|, 0.01).  stuck_fraction is exact (from event times); switches
-    counts mode changes of all modules in the window."""
-    T = TWO_PI / Omega
-    t0, tm, t1 = t_settle, t_settle + (periods // 2) * T, t_settle + periods * T
+    converged: V over the first periods//2 periods and over the rest agree (the shared
+    rule, `rules.window_velocity`).  stuck_fraction is exact (from event times);
+    switches counts mode changes of all modules in the window."""
+    window = averaging_window(TWO_PI / Omega, t_settle, periods)
+    t0, tm, t1 = window
     r = simulate_reference(eps, beta, Omega, k, phi, t1, rtol=rtol, atol=atol,
                            t_eval=[t0, tm, t1])
-    X = r.x.mean(axis=1)
-    V = (X[2] - X[0]) / (t1 - t0)
-    V_a, V_b = (X[1] - X[0]) / (tm - t0), (X[2] - X[1]) / (t1 - tm)
-    return dict(V=float(V), V_first=float(V_a), V_second=float(V_b),
-                converged=bool(abs(V_a - V_b) <= conv_tol * max(abs(V), 1e-2)),
+    V, V_a, V_b, converged = window_velocity(window, r.x.mean(axis=1), converge_rtol, converge_atol)
+    return dict(V=float(V), V_first=float(V_a), V_second=float(V_b), converged=converged,
                 stuck_fraction=tuple(float(s) for s in stuck_time(r, t0, t1) / (t1 - t0)),
                 switches=sum(1 for e in r.events if t0 <= e[0] <= t1),
                 n_events=len(r.events), t0=t0, t1=t1)

@@ -29,6 +29,8 @@ from typing import Mapping
 
 import numpy as np
 
+from ..parameters import Dimensionless, ParameterError
+
 SQ2 = np.sqrt(2.0)
 # Validity thresholds for conditions (21): eps << 1, beta Omega^2 = O(1), y1 = O(1).
 EPS_MAX = 0.1                 # an O(eps) correction stays below ~10 %
@@ -39,31 +41,24 @@ Y10_RANGE = (0.1, 10.0)       # paper scales L so that |y10|max = 1
 A_DIVERGE = 100.0
 
 
-@dataclass(frozen=True)
-class Params:
-    eps: float
-    beta: float
-    Omega: float
-    k: float
-    phi: tuple
-    cm_oscillation: bool = False
-
-    @property
-    def sigma(self) -> float:
-        return (self.Omega ** 2 - 1.0) / self.eps
-
-    def to_dict(self) -> dict:
-        return {"eps": self.eps, "beta": self.beta, "Omega": self.Omega, "k": self.k,
-                "phi": list(self.phi), "cm_oscillation": self.cm_oscillation}
-
-
-def _as_params(p) -> Params:
-    if isinstance(p, Params):
-        return p
+def _as_params(p) -> Dimensionless:
+    """The parameter set of the three-module chain: a Dimensionless, a mapping with eps,
+    beta, Omega, k, phi, or a sequence (eps, beta, Omega, k, phi)."""
     if isinstance(p, Mapping):
-        return Params(float(p["eps"]), float(p["beta"]), float(p["Omega"]), float(p["k"]),
-                      tuple(float(x) for x in p["phi"]), bool(p.get("cm_oscillation", False)))
-    return Params(*p[:4], tuple(p[4]))
+        p = Dimensionless(eps=float(p["eps"]), beta=float(p["beta"]), Omega=float(p["Omega"]), k=float(p["k"]),
+                          phi=tuple(float(x) for x in p["phi"]))
+    elif not isinstance(p, Dimensionless):
+        p = Dimensionless(eps=float(p[0]), beta=float(p[1]), Omega=float(p[2]), k=float(p[3]),
+                          phi=tuple(float(x) for x in p[4]))
+    if p.n_modules != 3:
+        raise ParameterError(f"phi must be 3 phases: the averaging of Sect. 3 is for the three-module chain, "
+                             f"got {p.n_modules}")
+    return p
+
+
+def _params_dict(p: Dimensionless, cm_oscillation: bool) -> dict:
+    return {"eps": p.eps, "beta": p.beta, "Omega": p.Omega, "k": p.k, "phi": list(p.phi),
+            "cm_oscillation": cm_oscillation}
 
 
 def velocity_coefficients(a, theta, eps, beta, Omega, phi, cm=False):
@@ -115,11 +110,11 @@ def _core(a, th, V, eps, beta, Om, k, phi, cm=False):
     return fa, afth, -(mr[..., 0] + mr[..., 1] + mr[..., 2]) / 3.0
 
 
-def fbar(a, theta, V, params) -> np.ndarray:
+def fbar(a, theta, V, params, cm_oscillation: bool = False) -> np.ndarray:
     """(f_a, f_theta, f_V) of SPEC §5, stacked on the last axis."""
     p = _as_params(params)
     fa, afth, fv = _core(np.asarray(a, float), np.asarray(theta, float), np.asarray(V, float),
-                         p.eps, p.beta, p.Omega, p.k, p.phi, p.cm_oscillation)
+                         p.eps, p.beta, p.Omega, p.k, p.phi, cm_oscillation)
     return np.stack(np.broadcast_arrays(fa, afth / a, fv), axis=-1)
 
 
@@ -170,14 +165,14 @@ def _newton(X, P, cm=False, iters=40, tol=1e-12):
     return X, nrm
 
 
-def jacobian(a, theta, V, params, h=1e-6) -> np.ndarray:
+def jacobian(a, theta, V, params, h=1e-6, cm_oscillation: bool = False) -> np.ndarray:
     """Central-difference Jacobian of (f_a, f_theta, f_V) w.r.t. (a, theta, V)."""
     x = np.array([a, theta, V], float)
     J = np.empty((3, 3))
     for j in range(3):
         d = np.zeros(3)
         d[j] = h * max(1.0, abs(x[j]))
-        J[:, j] = (fbar(*(x + d), params) - fbar(*(x - d), params)) / (2 * d[j])
+        J[:, j] = (fbar(*(x + d), params, cm_oscillation) - fbar(*(x - d), params, cm_oscillation)) / (2 * d[j])
     return J
 
 
@@ -203,18 +198,28 @@ class Solution:
 
 @dataclass
 class AveragingResult:
-    params: Params
+    params: Dimensionless
     solutions: list = field(default_factory=list)
     valid: bool = False
     validity: dict = field(default_factory=dict)
     diverged: bool = False
     message: str = ""
+    cm_oscillation: bool = False
 
     def stable_solutions(self) -> list:
         return [s for s in self.solutions if s.stable]
 
+    def nearest_stable(self, V: float):
+        """The stable solution to compare a simulation with: the one whose V is nearest the
+        simulated V (a run from rest settles on one attractor when several exist); None
+        when no solution is stable or the amplitude diverges."""
+        stable = self.stable_solutions()
+        if self.diverged or not stable or not np.isfinite(V):
+            return None
+        return min(stable, key=lambda s: abs(s.V - V))
+
     def to_dict(self) -> dict:
-        return {"params": self.params.to_dict(), "solutions": [s.to_dict() for s in self.solutions],
+        return {"params": _params_dict(self.params, self.cm_oscillation), "solutions": [s.to_dict() for s in self.solutions],
                 "valid": self.valid, "validity": self.validity, "diverged": self.diverged,
                 "message": self.message}
 
@@ -236,7 +241,7 @@ def validity(params) -> dict:
                            "y10_max": list(Y10_RANGE), "a_diverge": A_DIVERGE}}
 
 
-def _starts(p: Params, y10, n_theta, a_fac, q_fac):
+def _starts(p: Dimensionless, y10, n_theta, a_fac, q_fac):
     a_ref = min(max(y10, 0.05), A_DIVERGE)
     th, af, q = np.meshgrid(np.arange(n_theta) * 2 * np.pi / n_theta, a_fac, q_fac, indexing="ij")
     a = a_ref * af.ravel()
@@ -250,12 +255,12 @@ def _unique(X):
     return X[np.sort(np.unique(key, axis=0, return_index=True)[1])]
 
 
-def _finish(p: Params, X, nrm, val) -> AveragingResult:
+def _finish(p: Dimensionless, X, nrm, val, cm: bool) -> AveragingResult:
     """Filter converged roots, deduplicate, classify; build the result."""
-    res = AveragingResult(p, [], False, val)
+    res = AveragingResult(p, [], False, val, cm_oscillation=cm)
     sols = []
     c = X[nrm < 1e-9]
-    c = c[np.abs(fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], p)).max(axis=-1) <= 1e-7]
+    c = c[np.abs(fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], p, cm)).max(axis=-1) <= 1e-7]
     for x in c:
         a, th, V = float(np.exp(x[0])), float(x[1] % (2 * np.pi)), float(x[2])
         if any(abs(a - s[0]) < 1e-6 * (1 + a) and abs(V - s[2]) < 1e-6 and
@@ -265,8 +270,8 @@ def _finish(p: Params, X, nrm, val) -> AveragingResult:
     big = [s for s in sols if s[0] > A_DIVERGE]
     res.diverged = bool(big) or not np.isfinite(val["y10_max"]) or val["y10_max"] > A_DIVERGE
     for a, th, V in sorted(s for s in sols if s[0] <= A_DIVERGE):
-        ev = np.linalg.eigvals(jacobian(a, th, V, p))
-        C, S = velocity_coefficients(a, th, p.eps, p.beta, p.Omega, p.phi, p.cm_oscillation)
+        ev = np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))
+        C, S = velocity_coefficients(a, th, p.eps, p.beta, p.Omega, p.phi, cm)
         rho = np.hypot(C, S)
         mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho)
         # asymptotic stability; a centre (Re = 0, e.g. modules 1 and 3 never reversing, so
@@ -307,17 +312,17 @@ def solve(eps, beta, Omega, k, phi, *, cm_oscillation=False, extra_starts=None,
     extra_starts: optional (n, 3) array of (a, theta, V) guesses (e.g. continuation).
     cm_oscillation: include the forced ripple of V in the module velocities (not in SPEC).
     """
-    p = Params(float(eps), float(beta), float(Omega), float(k), tuple(float(x) for x in phi),
-               bool(cm_oscillation))
+    p = _as_params((eps, beta, Omega, k, phi))
+    cm = bool(cm_oscillation)
     val = validity(p)
     if not np.isfinite(val["y10_max"]) or val["y10_max"] > A_DIVERGE:
-        return _finish(p, np.zeros((0, 3)), np.zeros(0), val)
+        return _finish(p, np.zeros((0, 3)), np.zeros(0), val, cm)
     X = _starts(p, val["y10_max"], **(grid or _GRID))
     if extra_starts is not None and len(extra_starts):
         e = np.asarray(extra_starts, float).reshape(-1, 3)
         X = np.vstack([X, np.column_stack([np.log(e[:, 0]), e[:, 1:]])])
-    X, nrm = _newton(X, _P([p], len(X)), p.cm_oscillation)
-    return _finish(p, X, nrm, val)
+    X, nrm = _newton(X, _P([p], len(X)), cm)
+    return _finish(p, X, nrm, val, cm)
 
 
 def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, sweeps=3) -> list:
@@ -330,9 +335,7 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
     phi = np.atleast_2d(np.asarray(phi, float))
     e, b, O, kk, _ = np.broadcast_arrays(*(np.asarray(x, float) for x in (eps, beta, Omega, k)),
                                          phi[:, 0])
-    plist = [Params(float(e[i]), float(b[i]), float(O[i]), float(kk[i]),
-                    tuple(float(x) for x in phi[i % len(phi)]), bool(cm_oscillation))
-             for i in range(e.size)]
+    plist = [_as_params((e[i], b[i], O[i], kk[i], phi[i % len(phi)])) for i in range(e.size)]
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
     roots = {i: np.zeros((0, 3)) for i in range(len(plist))}
@@ -356,7 +359,8 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
         if not seeds or not run(np.vstack(seeds), np.array(
                 [i for i, nb in pairs for _ in range(len(roots[nb]))])):
             break
-    return [_finish(p, roots[i], np.zeros(len(roots[i])), vals[i]) for i, p in enumerate(plist)]
+    return [_finish(p, roots[i], np.zeros(len(roots[i])), vals[i], bool(cm_oscillation))
+            for i, p in enumerate(plist)]
 
 
 def eta_from_averaging(solution, params, t):

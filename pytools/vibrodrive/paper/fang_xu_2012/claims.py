@@ -23,13 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...analysis.stickslip import PHASE_NEAR as NEAR
-from ...analysis.stickslip import STICK_MIN
 from ...parameters import PAPER, Dimensional
+from ...rules import PHASE_NEAR as NEAR
+from ...rules import STICK_MIN, phases_equal, phases_opposite
 from ...theory.averaging import solve_line, validity
 from .cases import LINES, PHI30_FAMILY
 
-# STICK_MIN and NEAR are the classifier's own thresholds (vibrodrive.analysis), so the
+# STICK_MIN and NEAR are the shared rules (vibrodrive.rules) the classifier uses too, so the
 # report and `vibrodrive compare` call the same orbit "sticking" and the same phases "near".
 REL_OK = 0.10
 REL_FLOOR = 0.05
@@ -55,15 +55,10 @@ def _stuck(df, i):
     return df[f"stuck_fraction_{i}"].to_numpy()
 
 
-def _d(df):
-    return df["phi10"].to_numpy() - df["phi30"].to_numpy()
-
-
 def _regions(df):
     """Masks: phi10 ~ phi30 (regions A, B), |phi10 - phi30| ~ pi (region C), the rest."""
-    d = _d(df)
-    near = np.abs(np.sin(d / 2)) < NEAR
-    opp = np.abs(np.cos(d / 2)) < NEAR
+    near = phases_equal(df["phi10"].to_numpy(), df["phi30"].to_numpy())
+    opp = phases_opposite(df["phi10"].to_numpy(), df["phi30"].to_numpy())
     return near, opp, ~near & ~opp
 
 

@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt   # noqa: E402
 import numpy as np                # noqa: E402
 
+from ...rules import STICK_MIN, sticks               # noqa: E402
 from ...theory.averaging import eta_from_averaging   # noqa: E402
 from .cases import LINES, PHI30_FAMILY     # noqa: E402
 
@@ -77,10 +78,10 @@ def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
     un = [(x, s.V) for x, r in zip(av.x, av.results) for s in r.solutions if not s.stable]
     if un:
         ax.plot(*np.array(un).T, "x", color="C0", ms=3, alpha=0.5, label="averaging (unstable)")
-    stick = df[["stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3"]].max(axis=1) > 0.01
+    stick = sticks(df[["stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3"]].max(axis=1))
     ax.plot(df[vary][~stick], df["V"][~stick], "o", color="k", ms=3.5, label="FMU (exact), no stick")
     ax.plot(df[vary][stick], df["V"][stick], "o", mfc="none", color="C3", ms=4.5,
-            label="FMU (exact), a module sticks > 1 %")
+            label=f"FMU (exact), a module sticks > {STICK_MIN:.0%}")
     if rk4 is not None:
         ax.plot(rk4["line_x"], rk4["line_rk4"], "+", color="C2", ms=8, mew=1.3,
                 label="RK4 h = 0.01 (paper's method)")
@@ -122,11 +123,10 @@ def _eta_compare(path, w, label):
     eta = [f["eta[1]"].to_numpy(), f["eta[2]"].to_numpy()]
     deta = [f["module[2].v"].to_numpy() - f["module[1].v"].to_numpy(),
             f["module[3].v"].to_numpy() - f["module[2].v"].to_numpy()]
-    sols = w.averaging.stable_solutions() if w.averaging else []
+    s = w.averaging.nearest_stable(w.metrics["V_s"]) if w.averaging else None
     fig, axs = plt.subplots(2, 2, figsize=(10, 7.5), layout="constrained")
     tf = np.linspace(t[0], t[-1], 1500)
-    if sols:
-        s = min(sols, key=lambda q: abs(q.V - w.metrics["V_s"]))
+    if s is not None:
         a = eta_from_averaging(s, w.averaging.params, tf)
         h = 1e-4   # central difference of the closed form: its derivative to ~1e-8
         ap, am = eta_from_averaging(s, w.averaging.params, tf + h), eta_from_averaging(s, w.averaging.params, tf - h)
@@ -135,7 +135,7 @@ def _eta_compare(path, w, label):
         ax_p, ax_t = axs[j, 0], axs[j, 1]
         ax_p.plot(eta[j], deta[j], ".", ms=2.5, color="k", label="FMU (exact)")
         ax_t.plot(t, eta[j], ".", ms=2.5, color="k", label="FMU (exact)")
-        if sols:
+        if s is not None:
             ax_p.plot(a[j], da[j], "-", color="C0", lw=1.3, label="averaging, eq. (30)")
             ax_t.plot(tf, a[j], "-", color="C0", lw=1.3, label="averaging, eq. (30)")
         ax_p.set_xlabel(f"$\\eta_{j + 1}$")

@@ -26,8 +26,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ...fmu.simulation import averaging_window, sample, steady_state
+from ...fmu.simulation import sample_window, steady_state
 from ...parameters import N_MODULES, PAPER, Dimensionless
+from ...rules import averaging_window, correlation
 from ...sweep import grid, run_sweep
 from ...theory.averaging import eta_from_averaging, solve, solve_line
 from . import claims, figures, report
@@ -164,12 +165,8 @@ class AveragingLine:
 
     def nearest(self, V_ref) -> np.ndarray:
         """Per point: the stable solution's V nearest to V_ref (NaN if none is stable)."""
-        out = np.full(len(self.x), np.nan)
-        for j, (r, v) in enumerate(zip(self.results, V_ref)):
-            st = [s.V for s in r.solutions if s.stable]
-            if st:
-                out[j] = min(st, key=lambda q: abs(q - v))
-        return out
+        best = [r.nearest_stable(v) for r, v in zip(self.results, V_ref)]
+        return np.array([np.nan if b is None else b.V for b in best])
 
 
 def averaging_lines(n_fine: int) -> dict[str, AveragingLine]:
@@ -221,14 +218,14 @@ class Window:
         return self.frame[name].to_numpy(float)
 
 
-def sample_window(params: Dimensionless, t_settle: float, periods: int, samples_per_period: int,
-                  name: str = "") -> Window:
-    """Run from rest to the window start (unsampled), then sample `samples_per_period` per
-    period.  Samples fall on the period boundaries, so per-period differences of the FMU's
-    cumulative time_stuck and W_actuator are exact."""
-    t0, _, _ = averaging_window(params.period, t_settle, 2)
-    times = t0 + params.period * np.arange(periods * samples_per_period + 1) / samples_per_period
-    return Window(name, params, float(t0), periods, sample(params, times, WINDOW_OUTPUTS))
+def history_window(params: Dimensionless, t_settle: float, periods: int, samples_per_period: int,
+                   name: str = "") -> Window:
+    """The steady window of `steady_state`, sampled `samples_per_period` times a period
+    (`fmu.simulation.sample_window`: per-period differences of the FMU's cumulative
+    time_stuck and W_actuator are exact)."""
+    t0, _, _ = averaging_window(params.period, t_settle, periods)
+    frame = sample_window(params, t_settle, periods, samples_per_period, WINDOW_OUTPUTS)
+    return Window(name, params, float(t0), periods, frame)
 
 
 def window_metrics(w: Window) -> dict:
@@ -252,10 +249,10 @@ def window_metrics(w: Window) -> dict:
         m[f"F_amp_{i}"] = float(np.abs(F).max())
         m[f"F_in_cone_{i}"] = float(np.mean((F >= -eps) & (F <= eps * k)))
     e1, e2 = w.col("eta[1]"), w.col("eta[2]")
-    m["eta_corr"] = _corr(e1, e2)
+    m["eta_corr"] = correlation(e1, e2)
     m["eta_amp_1"], m["eta_amp_2"] = float(np.abs(e1 - e1.mean()).max()), float(np.abs(e2 - e2.mean()).max())
     v1, v3 = w.col("module[1].v"), w.col("module[3].v")
-    m["v13_corr"] = _corr(v1, v3)
+    m["v13_corr"] = correlation(v1, v3)
     m["v_spread"] = float(max(np.abs(w.col(f"module[{i}].v") - w.col("module[2].v")).max() for i in (1, 3)))
     m["P_actuator"] = float((w.col("W_actuator")[-1] - w.col("W_actuator")[0]) / span)
     m["P_friction"] = float((w.col("W_friction")[-1] - w.col("W_friction")[0]) / span)
@@ -276,18 +273,11 @@ def _fundamental(t, y, Om) -> float:
     return float(abs(2 * np.mean((y - y.mean()) * np.exp(-1j * Om * t))))
 
 
-def _corr(a, b) -> float:
-    a, b = a - a.mean(), b - b.mean()
-    den = math.sqrt(float(a @ a) * float(b @ b))
-    return float(a @ b / den) if den > 1e-300 else float("nan")
-
-
 def eta_error(w: Window) -> dict:
     """Averaging eta_1, eta_2 (eq. (30)) against the FMU over the window: RMS error / RMS."""
-    sols = w.averaging.stable_solutions() if w.averaging else []
-    if not sols:
+    s = w.averaging.nearest_stable(w.metrics["V_s"]) if w.averaging else None
+    if s is None:
         return {"eta_rel_rms_1": float("nan"), "eta_rel_rms_2": float("nan")}
-    s = min(sols, key=lambda q: abs(q.V - w.metrics["V_s"]))
     t = w.col("time")
     a1, a2 = eta_from_averaging(s, w.averaging.params, t)
     out = {"V_averaging": s.V}
@@ -301,7 +291,7 @@ def histories(cfg: Config) -> dict[str, Window]:
     out = {}
     for name, (k, phi) in CASES.items():
         p = params_of(k, phi)
-        w = sample_window(p, cfg.t_settle, cfg.periods, cfg.samples_per_period, name)
+        w = history_window(p, cfg.t_settle, cfg.periods, cfg.samples_per_period, name)
         w.averaging = solve(p.eps, p.beta, p.Omega, p.k, p.phi)
         w.metrics = window_metrics(w)
         w.metrics.update(eta_error(w))

@@ -4,7 +4,8 @@ The paper (Sect. 4) integrates with "the fourth-order Runge-Kutta method ... tim
 0.01" and says nothing about how the discontinuous friction r(x') and sticking are
 handled.  This module is our reconstruction of the naive fixed-step treatment, so the
 project can say how far the paper's numbers may sit from the exact event-driven
-solution (the FMU).  It is vectorised over P parameter points: every state is (P, 3).
+solution (the FMU).  It is vectorised over P parameter points of one chain length N:
+every state is (P, N) (N = 3 in the paper).
 
 What exactly is done (all choices are the simplest a fixed-step code makes):
 
@@ -36,23 +37,32 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...fmu.simulation import averaging_window
 from ...parameters import Dimensionless
+from ...rules import averaging_window
 
-# Stiffness of the free-free chain of unit springs: spring forces = x @ K.
-K = np.array([[-1.0, 1.0, 0.0],
-              [1.0, -2.0, 1.0],
-              [0.0, 1.0, -1.0]])
+def chain_stiffness(n: int) -> np.ndarray:
+    """Stiffness of the free-free chain of n unit springs: spring forces = x @ K."""
+    K = np.zeros((n, n))
+    for i in range(n - 1):
+        K[i, i] -= 1.0
+        K[i + 1, i + 1] -= 1.0
+        K[i, i + 1] = K[i + 1, i] = 1.0
+    return K
+
+
+K = chain_stiffness(3)   # the paper's chain
 
 
 def _arrays(params_list):
-    """Per-point parameter arrays; eps, k, amp = eps beta Omega^2 as (P, 1), phi (P, 3)."""
+    """Per-point parameter arrays; eps, k, amp = eps beta Omega^2 as (P, 1), phi (P, N)."""
     P = len(params_list)
     eps = np.array([p.eps for p in params_list]).reshape(P, 1)
     k = np.array([p.k for p in params_list]).reshape(P, 1)
     Om = np.array([p.Omega for p in params_list]).reshape(P, 1)
     amp = eps * np.array([p.beta for p in params_list]).reshape(P, 1) * Om ** 2
-    phi = np.array([p.phi for p in params_list], float).reshape(P, 3)
+    if len({p.n_modules for p in params_list}) != 1:
+        raise ValueError("RK4 integrates points of one chain length together")
+    phi = np.array([p.phi for p in params_list], float).reshape(P, params_list[0].n_modules)
     return eps, k, Om, amp, phi
 
 
@@ -64,11 +74,13 @@ class RK4:
         self.h = float(h)
         self.eps, self.k, self.Om, self.amp, self.phi = _arrays(self.params)
         P = len(self.params)
-        self.x = np.zeros((P, 3))
-        self.v = np.zeros((P, 3))
+        n = self.phi.shape[1]
+        self.K = chain_stiffness(n)
+        self.x = np.zeros((P, n))
+        self.v = np.zeros((P, n))
         self.n = 0                          # steps taken; t = n h (no accumulated rounding)
-        self.crossed = np.zeros((P, 3), bool)
-        self.mode = np.zeros((P, 3))        # -1 backward, 0 stuck, +1 forward
+        self.crossed = np.zeros((P, n), bool)
+        self.mode = np.zeros((P, n))        # -1 backward, 0 stuck, +1 forward
         self._update_modes(self.force(0.0, self.x))
 
     @property
@@ -77,7 +89,7 @@ class RK4:
 
     def force(self, t, x):
         """F_i: everything but friction, eq. (13)."""
-        return self.amp * np.sin(self.Om * t + self.phi) + x @ K
+        return self.amp * np.sin(self.Om * t + self.phi) + x @ self.K
 
     def _update_modes(self, F):
         """Mode changes at a step boundary, from F at that instant (see module docstring)."""
@@ -94,7 +106,7 @@ class RK4:
         self.mode = np.where(stuck & (F > hi), 1.0, np.where(stuck & (F < lo), -1.0, self.mode))
 
     def _acc(self, t, x, v, r_tie, free):
-        F = self.amp * np.sin(self.Om * t + self.phi) + x @ K
+        F = self.amp * np.sin(self.Om * t + self.phi) + x @ self.K
         r = np.where(v > 0, self.k, np.where(v < 0, -1.0, r_tie))
         return (F - self.eps * r) * free
 
