@@ -49,6 +49,8 @@ def build(out: Path, n_modules: int, cc: str = "gcc") -> Path:
                     f"#define MODEL_GUID \"{md.read_guid(description)}\"\n")
         config = config.replace("#ifndef N_MODULES", settings + "\n#ifndef N_MODULES", 1)
         (sources / "config.h").write_text(config)
+        # the layout header always comes from the interface table, never a stale copy
+        (sources / "interface.h").write_text(md.c_header())
         so = bindir / f"{md.MODEL_IDENTIFIER}.so"
         cmd = [cc, *CFLAGS, f"-I{fmi_headers()}", f"-I{sources}",
                "-o", str(so), *(str(sources / f) for f in md.SOURCE_FILES), "-lm"]

@@ -1,7 +1,9 @@
-/* FMI 2.0 API layer (Model Exchange and Co-Simulation) over model.h and solver.h.
+/* FMI 2.0 API layer (Model Exchange and Co-Simulation): thin and generic.
  *
- * Holds the instance, the FMI state machine, value-reference access and the
- * logger; all physics lives in model.c and all integration in solver.c. */
+ * Every function checks its instance and its arguments, then the one table
+ * below of which call is allowed in which instance state, and hands over to the
+ * model (model.c: equations, mode logic and every variable by value reference),
+ * the co-simulation solver (solver.c) or the FMU state (fmustate.c). */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -9,6 +11,7 @@
 #include <string.h>
 
 #include "fmi2Functions.h"
+#include "fmustate.h"
 #include "model.h"
 #include "solver.h"
 
@@ -17,17 +20,87 @@ typedef enum {
     ST_TERMINATED, ST_ERROR
 } State;
 
+static const char *const state_names[] = {
+    "Instantiated", "InitializationMode", "EventMode", "ContinuousTimeMode", "StepComplete",
+    "Terminated", "Error",
+};
+
 typedef struct {
-    Model model;
-    Solver solver;
+    Core core;
     fmi2Type type;
     State state;
     char *name;
     fmi2CallbackFunctions cb;
     bool logging;
-    double start_time;
-    bool tolerance_set; /* the parameter was set explicitly: setupExperiment must not override it */
 } Instance;
+
+/* ---- which call is allowed in which state ------------------------------- */
+
+#define S(x) (1u << ST_##x)
+#define ALL (S(INSTANTIATED) | S(INITIALIZATION) | S(EVENT) | S(CONTINUOUS) | S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR))
+#define ME_READ (S(INITIALIZATION) | S(EVENT) | S(CONTINUOUS) | S(TERMINATED) | S(ERROR))
+#define CS_READ (S(INITIALIZATION) | S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR))
+
+typedef enum {
+    F_SetDebugLogging, F_SetupExperiment, F_EnterInitializationMode, F_ExitInitializationMode,
+    F_Terminate, F_Reset, F_GetReal, F_GetInteger, F_GetBoolean, F_GetString, F_SetReal, F_SetInteger,
+    F_SetBoolean, F_SetString, F_GetFMUstate, F_SetFMUstate, F_FreeFMUstate, F_SerializedFMUstateSize,
+    F_SerializeFMUstate, F_DeSerializeFMUstate, F_GetDirectionalDerivative, F_EnterEventMode,
+    F_NewDiscreteStates, F_EnterContinuousTimeMode, F_CompletedIntegratorStep, F_SetTime,
+    F_SetContinuousStates, F_GetDerivatives, F_GetEventIndicators, F_GetContinuousStates,
+    F_GetNominalsOfContinuousStates, F_SetRealInputDerivatives, F_GetRealOutputDerivatives, F_DoStep,
+    F_CancelStep, F_GetStatus, F_GetRealStatus, F_GetIntegerStatus, F_GetBooleanStatus, F_GetStringStatus,
+    N_FUNCTIONS
+} Function;
+
+/* FMI 2.0 state tables (sections 3.2.3 and 4.2.4); a zero mask: not in this interface. */
+static const struct { const char *name; unsigned me, cs; } calls[N_FUNCTIONS] = {
+    [F_SetDebugLogging] = {"fmi2SetDebugLogging", ALL, ALL},
+    [F_SetupExperiment] = {"fmi2SetupExperiment", S(INSTANTIATED), S(INSTANTIATED)},
+    [F_EnterInitializationMode] = {"fmi2EnterInitializationMode", S(INSTANTIATED), S(INSTANTIATED)},
+    [F_ExitInitializationMode] = {"fmi2ExitInitializationMode", S(INITIALIZATION), S(INITIALIZATION)},
+    [F_Terminate] = {"fmi2Terminate", S(EVENT) | S(CONTINUOUS), S(STEP_COMPLETE)},
+    [F_Reset] = {"fmi2Reset", ALL, ALL},
+    [F_GetReal] = {"fmi2GetReal", ME_READ, CS_READ},
+    [F_GetInteger] = {"fmi2GetInteger", ME_READ, CS_READ},
+    [F_GetBoolean] = {"fmi2GetBoolean", ME_READ, CS_READ},
+    [F_GetString] = {"fmi2GetString", ME_READ, CS_READ},
+    [F_SetReal] = {"fmi2SetReal", S(INSTANTIATED) | S(INITIALIZATION) | S(EVENT) | S(CONTINUOUS),
+                   S(INSTANTIATED) | S(INITIALIZATION) | S(STEP_COMPLETE)},
+    [F_SetInteger] = {"fmi2SetInteger", S(INSTANTIATED) | S(INITIALIZATION) | S(EVENT),
+                      S(INSTANTIATED) | S(INITIALIZATION) | S(STEP_COMPLETE)},
+    [F_SetBoolean] = {"fmi2SetBoolean", S(INSTANTIATED) | S(INITIALIZATION) | S(EVENT),
+                      S(INSTANTIATED) | S(INITIALIZATION) | S(STEP_COMPLETE)},
+    [F_SetString] = {"fmi2SetString", S(INSTANTIATED) | S(INITIALIZATION) | S(EVENT),
+                     S(INSTANTIATED) | S(INITIALIZATION) | S(STEP_COMPLETE)},
+    [F_GetFMUstate] = {"fmi2GetFMUstate", ALL, ALL},
+    [F_SetFMUstate] = {"fmi2SetFMUstate", ALL, ALL},
+    [F_FreeFMUstate] = {"fmi2FreeFMUstate", ALL, ALL},
+    [F_SerializedFMUstateSize] = {"fmi2SerializedFMUstateSize", ALL, ALL},
+    [F_SerializeFMUstate] = {"fmi2SerializeFMUstate", ALL, ALL},
+    [F_DeSerializeFMUstate] = {"fmi2DeSerializeFMUstate", ALL, ALL},
+    [F_GetDirectionalDerivative] = {"fmi2GetDirectionalDerivative", ME_READ, CS_READ},
+    [F_EnterEventMode] = {"fmi2EnterEventMode", S(EVENT) | S(CONTINUOUS), 0},
+    [F_NewDiscreteStates] = {"fmi2NewDiscreteStates", S(EVENT), 0},
+    [F_EnterContinuousTimeMode] = {"fmi2EnterContinuousTimeMode", S(EVENT), 0},
+    [F_CompletedIntegratorStep] = {"fmi2CompletedIntegratorStep", S(CONTINUOUS), 0},
+    [F_SetTime] = {"fmi2SetTime", S(EVENT) | S(CONTINUOUS), 0},
+    [F_SetContinuousStates] = {"fmi2SetContinuousStates", S(CONTINUOUS), 0},
+    [F_GetDerivatives] = {"fmi2GetDerivatives", ME_READ, 0},
+    [F_GetEventIndicators] = {"fmi2GetEventIndicators", ME_READ, 0},
+    [F_GetContinuousStates] = {"fmi2GetContinuousStates", ME_READ, 0},
+    [F_GetNominalsOfContinuousStates] = {"fmi2GetNominalsOfContinuousStates", ME_READ, 0},
+    [F_SetRealInputDerivatives] = {"fmi2SetRealInputDerivatives", 0,
+                                   S(INSTANTIATED) | S(INITIALIZATION) | S(STEP_COMPLETE)},
+    [F_GetRealOutputDerivatives] = {"fmi2GetRealOutputDerivatives", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+    [F_DoStep] = {"fmi2DoStep", 0, S(STEP_COMPLETE)},
+    [F_CancelStep] = {"fmi2CancelStep", 0, 0}, /* doStep never runs asynchronously */
+    [F_GetStatus] = {"fmi2GetStatus", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+    [F_GetRealStatus] = {"fmi2GetRealStatus", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+    [F_GetIntegerStatus] = {"fmi2GetIntegerStatus", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+    [F_GetBooleanStatus] = {"fmi2GetBooleanStatus", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+    [F_GetStringStatus] = {"fmi2GetStringStatus", 0, S(STEP_COMPLETE) | S(TERMINATED) | S(ERROR)},
+};
 
 /* Messages are formatted here and handed over with every '%' doubled, as a
  * format string without arguments.  An importer that formats the message gets
@@ -65,28 +138,45 @@ static void logmsg(Instance *inst, fmi2Status status, const char *category, cons
     va_end(ap);
 }
 
-static fmi2Status fail(Instance *inst, const char *fmt, const char *detail) {
-    logmsg(inst, fmi2Error, "logStatusError", fmt, detail);
+static fmi2Status fail(Instance *inst, const char *fn, const char *fmt, ...) {
+    if (inst->cb.logger) {
+        char buf[448];
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(buf, sizeof buf, fmt, ap);
+        va_end(ap);
+        logmsg(inst, fmi2Error, "logStatusError", "%s: %s", fn, buf);
+    }
     return fmi2Error;
 }
 
-#define INSTANCE(c) Instance *inst = (Instance *)(c); if (!inst) return fmi2Error
-/* Model Exchange calls on a Co-Simulation instance would move its clock under the solver. */
-#define REQUIRE_ME(fn) REQUIRE(inst->type == fmi2ModelExchange, fn)
-#define REQUIRE(cond, fn)                                                                  \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            logmsg(inst, fmi2Error, "logStatusError", "%s called in a state that does not allow it", fn); \
-            return fmi2Error;                                                              \
-        }                                                                                  \
+static bool allowed(Instance *inst, Function f) {
+    unsigned mask = inst->type == fmi2ModelExchange ? calls[f].me : calls[f].cs;
+    if (mask & (1u << inst->state)) return true;
+    if (!mask)
+        fail(inst, calls[f].name, "not available in %s", inst->type == fmi2ModelExchange ? "Model Exchange" : "Co-Simulation");
+    else
+        fail(inst, calls[f].name, "not allowed in state %s", state_names[inst->state]);
+    return false;
+}
+
+/* Every API function starts with this: a live instance and a call its state allows. */
+#define ENTER(fn)                                     \
+    Instance *inst = (Instance *)c;                   \
+    if (!inst) return fmi2Error;                      \
+    if (!allowed(inst, fn)) return fmi2Error;         \
+    const char *const fname = calls[fn].name;         \
+    (void)fname
+
+/* Array arguments: NULL only with a count of 0. */
+#define NEED(ptr, n)                                                      \
+    do {                                                                  \
+        if ((n) > 0 && !(ptr)) return fail(inst, fname, "%s is NULL", #ptr); \
     } while (0)
 
 static void reset_instance(Instance *inst) {
-    memset(&inst->model, 0, sizeof inst->model);
-    model_default_parameters(&inst->model.p);
-    inst->model.time = 0.0;
-    inst->start_time = 0.0;
-    inst->tolerance_set = false;
+    memset(&inst->core, 0, sizeof inst->core);
+    model_default_parameters(&inst->core.model.p);
     inst->state = ST_INSTANTIATED;
 }
 
@@ -96,9 +186,8 @@ const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n, const fmi2String categories[]) {
-    INSTANCE(c);
-    (void)n;
-    (void)categories;
+    ENTER(F_SetDebugLogging);
+    NEED(categories, n);
     inst->logging = loggingOn;
     return fmi2OK;
 }
@@ -143,277 +232,248 @@ void fmi2FreeInstance(fmi2Component c) {
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-    INSTANCE(c);
+    ENTER(F_SetupExperiment);
     (void)stopTimeDefined;
     (void)stopTime;
-    REQUIRE(inst->state == ST_INSTANTIATED, "fmi2SetupExperiment");
-    if (!isfinite(startTime)) return fail(inst, "start time %s is not finite", "");
-    if (toleranceDefined && inst->type == fmi2CoSimulation && !inst->tolerance_set) {
-        if (!(tolerance > 0 && tolerance < 1)) {
-            logmsg(inst, fmi2Error, "logStatusError", "invalid tolerance %g in fmi2SetupExperiment", tolerance);
-            return fmi2Error;
-        }
-        inst->model.p.tolerance = tolerance;
-    }
-    inst->start_time = startTime;
-    inst->model.time = startTime;
+    if (!isfinite(startTime)) return fail(inst, fname, "start time %g is not finite", startTime);
+    char msg[256];
+    /* Model Exchange: the importer's integrator has the tolerance, not the FMU */
+    if (toleranceDefined && inst->type == fmi2CoSimulation && !model_setup_tolerance(&inst->core.model, tolerance, msg, sizeof msg))
+        return fail(inst, fname, "%s", msg);
+    inst->core.start_time = startTime;
+    inst->core.model.time = startTime;
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    INSTANCE(c);
-    REQUIRE(inst->state == ST_INSTANTIATED, "fmi2EnterInitializationMode");
+    ENTER(F_EnterInitializationMode);
     inst->state = ST_INITIALIZATION;
     return fmi2OK;
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    INSTANCE(c);
-    REQUIRE(inst->state == ST_INITIALIZATION, "fmi2ExitInitializationMode");
+    ENTER(F_ExitInitializationMode);
+    Core *core = &inst->core;
     char msg[256];
-    if (!model_check_parameters(&inst->model.p, msg, sizeof msg)) {
+    if (!model_check_parameters(&core->model.p, msg, sizeof msg)) {
         inst->state = ST_ERROR;
-        return fail(inst, "%s", msg);
+        return fail(inst, fname, "%s", msg);
     }
     for (int i = 0; i < N_STATES; i++)
-        if (!isfinite(inst->model.y[i])) {
+        if (!isfinite(core->model.y[i])) {
             inst->state = ST_ERROR;
-            return fail(inst, "%s", "non-finite start value of a state");
+            return fail(inst, fname, "non-finite start value of a state");
         }
-    model_initialize(&inst->model, inst->start_time);
+    model_initialize(&core->model, core->start_time);
     if (inst->type == fmi2CoSimulation) {
-        solver_start(&inst->solver, &inst->model, inst->start_time);
+        solver_start(&core->solver, &core->model, core->start_time);
         inst->state = ST_STEP_COMPLETE;
     } else {
         inst->state = ST_EVENT;
     }
+    core->initialized = true;
     return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-    INSTANCE(c);
+    ENTER(F_Terminate);
     inst->state = ST_TERMINATED;
     return fmi2OK;
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    INSTANCE(c);
+    ENTER(F_Reset);
     reset_instance(inst);
     return fmi2OK;
 }
 
-/* ---- variable access ---------------------------------------------------- */
+/* ---- variable access: the model holds the variables ---------------------- */
 
-static bool before_init(const Instance *inst) {
-    return inst->state == ST_INSTANTIATED || inst->state == ST_INITIALIZATION;
-}
-
-/* Address of a settable Real, or NULL; its name goes to buf (for messages). */
-static double *parameter_address(Instance *inst, fmi2ValueReference vr, char *buf, size_t len) {
-    Parameters *p = &inst->model.p;
-    const char *fixed = NULL;
-    double *addr = NULL;
-    switch (vr) {
-    case VR_M: fixed = "M"; addr = &p->M; break;
-    case VR_m: fixed = "m"; addr = &p->m; break;
-    case VR_c: fixed = "c"; addr = &p->c; break;
-    case VR_b: fixed = "b"; addr = &p->b; break;
-    case VR_omega: fixed = "omega"; addr = &p->omega; break;
-    case VR_f_plus: fixed = "f_plus"; addr = &p->f_plus; break;
-    case VR_f_minus: fixed = "f_minus"; addr = &p->f_minus; break;
-    case VR_g: fixed = "g"; addr = &p->g; break;
-    case VR_tolerance: fixed = "tolerance"; addr = &p->tolerance; break;
-    case VR_v_eps: fixed = "v_eps"; addr = &p->v_eps; break;
-    case VR_W_actuator: fixed = "W_actuator"; addr = &inst->model.y[IW]; break;
-    default: break;
-    }
-    if (fixed) {
-        snprintf(buf, len, "%s", fixed);
-        return addr;
-    }
-    if (vr > VR_PHI0_BASE && vr <= VR_PHI0_BASE + N_MODULES) {
-        snprintf(buf, len, "phi0[%u]", vr - VR_PHI0_BASE);
-        return &p->phi0[vr - VR_PHI0_BASE - 1];
-    }
-    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
-    if (i >= 1 && i <= N_MODULES && (f == MF_x || f == MF_v)) {
-        snprintf(buf, len, "module[%u].%s", i, f == MF_x ? "x" : "v");
-        return &inst->model.y[f == MF_x ? IX(i - 1) : IV(i - 1)];
-    }
-    return NULL;
-}
-
-static bool get_real(Instance *inst, fmi2ValueReference vr, const Outputs *o, double *value) {
-    char name[48];
-    double *addr = parameter_address(inst, vr, name, sizeof name);
-    if (addr) {
-        *value = *addr;
-        return true;
-    }
-    switch (vr) {
-    case VR_X: *value = o->X; return true;
-    case VR_V: *value = o->V; return true;
-    case VR_W_friction: *value = o->W_friction; return true;
-    case VR_der_W_actuator: *value = o->dW_actuator; return true;
-    default: break;
-    }
-    if (vr > VR_ETA_BASE && vr < VR_ETA_BASE + N_MODULES) {
-        *value = o->eta[vr - VR_ETA_BASE - 1];
-        return true;
-    }
-    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
-    if (i < 1 || i > N_MODULES) return false;
-    i--;
-    switch (f) {
-    case MF_R: *value = o->R[i]; return true;
-    case MF_F: *value = o->F[i]; return true;
-    case MF_xi: *value = o->xi[i]; return true;
-    case MF_time_stuck: *value = o->time_stuck[i]; return true;
-    case MF_P_friction: *value = o->P_friction[i]; return true;
-    case MF_P_actuator: *value = o->P_actuator[i]; return true;
-    case MF_F_spring: *value = o->F_spring[i]; return true;
-    case MF_der_x: *value = o->dx[i]; return true;
-    case MF_der_v: *value = o->dv[i]; return true;
-    default: return false;
-    }
+static fmi2Status var_error(Instance *inst, const char *fn, VarStatus st, fmi2ValueReference vr, const char *msg) {
+    if (st == VAR_UNKNOWN) return fail(inst, fn, "no variable of this type has value reference %u", vr);
+    return fail(inst, fn, "%s", msg);
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    INSTANCE(c);
-    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2GetReal: null array");
+    ENTER(F_GetReal);
+    NEED(vr, nvr);
+    NEED(value, nvr);
     Outputs out;
-    model_outputs(&inst->model, &out);
+    model_outputs(&inst->core.model, &out);
     for (size_t k = 0; k < nvr; k++) {
-        if (!get_real(inst, vr[k], &out, &value[k])) {
-            logmsg(inst, fmi2Error, "logStatusError", "fmi2GetReal: unknown value reference %u", vr[k]);
-            return fmi2Error;
-        }
-    }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    INSTANCE(c);
-    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2SetReal: null array");
-    for (size_t k = 0; k < nvr; k++) {
-        char name[48];
-        double *addr = parameter_address(inst, vr[k], name, sizeof name);
-        if (!addr) {
-            logmsg(inst, fmi2Error, "logStatusError", "fmi2SetReal: value reference %u is not settable", vr[k]);
-            return fmi2Error;
-        }
-        if (!before_init(inst)) {
-            logmsg(inst, fmi2Error, "logStatusError", "fmi2SetReal: %s can only be set before initialization", name);
-            return fmi2Error;
-        }
-        if (!isfinite(value[k])) {
-            logmsg(inst, fmi2Error, "logStatusError", "invalid value %g for %s: must be finite", value[k], name);
-            return fmi2Error;
-        }
-        double old = *addr;
-        *addr = value[k];
-        char msg[256];
-        if (!model_check_parameters(&inst->model.p, msg, sizeof msg)) {
-            *addr = old; /* keep the instance usable */
-            return fail(inst, "%s", msg);
-        }
-        if (vr[k] == VR_tolerance) inst->tolerance_set = true;
+        VarStatus st = model_get_real(&inst->core.model, &out, vr[k], &value[k]);
+        if (st != VAR_OK) return var_error(inst, fname, st, vr[k], "");
     }
     return fmi2OK;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    INSTANCE(c);
-    if (nvr > 0 && (!vr || !value)) return fail(inst, "%s", "fmi2GetInteger: null array");
+    ENTER(F_GetInteger);
+    NEED(vr, nvr);
+    NEED(value, nvr);
     for (size_t k = 0; k < nvr; k++) {
-        unsigned i = vr[k] / VR_MODULE_STRIDE, f = vr[k] % VR_MODULE_STRIDE;
-        if (vr[k] == VR_N) value[k] = N_MODULES;
-        else if (i >= 1 && i <= N_MODULES && f == MF_mode) value[k] = inst->model.mode[i - 1];
-        else if (i >= 1 && i <= N_MODULES && f == MF_switches) value[k] = inst->model.switches[i - 1];
-        else {
-            logmsg(inst, fmi2Error, "logStatusError", "fmi2GetInteger: unknown value reference %u", vr[k]);
-            return fmi2Error;
-        }
+        int v;
+        VarStatus st = model_get_integer(&inst->core.model, vr[k], &v);
+        if (st != VAR_OK) return var_error(inst, fname, st, vr[k], "");
+        value[k] = v;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    ENTER(F_SetReal);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    for (size_t k = 0; k < nvr; k++) {
+        char msg[256] = "";
+        VarStatus st = model_set_real(&inst->core.model, vr[k], value[k], inst->core.initialized, msg, sizeof msg);
+        if (st != VAR_OK) return var_error(inst, fname, st, vr[k], msg);
     }
     return fmi2OK;
 }
 
 /* The FMU has no settable Integers and no Boolean or String variables at all. */
-static fmi2Status no_such_variables(fmi2Component c, const char *fn, const fmi2ValueReference vr[], size_t nvr) {
-    INSTANCE(c);
+static fmi2Status no_such_variables(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t nvr) {
     if (nvr == 0) return fmi2OK;
-    logmsg(inst, fmi2Error, "logStatusError", "%s: value reference %u is not available", fn, vr ? vr[0] : 0);
-    return fmi2Error;
+    return fail(inst, fn, "value reference %u is not available", vr[0]);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    (void)value;
-    return no_such_variables(c, "fmi2SetInteger", vr, nvr);
+    ENTER(F_SetInteger);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    for (size_t k = 0; k < nvr; k++) {
+        int v;
+        if (model_get_integer(&inst->core.model, vr[k], &v) == VAR_OK)
+            return fail(inst, fname, "value reference %u is not settable", vr[k]);
+    }
+    return no_such_variables(inst, fname, vr, nvr);
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    (void)value;
-    return no_such_variables(c, "fmi2GetBoolean", vr, nvr);
+    ENTER(F_GetBoolean);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    return no_such_variables(inst, fname, vr, nvr);
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    (void)value;
-    return no_such_variables(c, "fmi2SetBoolean", vr, nvr);
+    ENTER(F_SetBoolean);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    return no_such_variables(inst, fname, vr, nvr);
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    (void)value;
-    return no_such_variables(c, "fmi2GetString", vr, nvr);
+    ENTER(F_GetString);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    return no_such_variables(inst, fname, vr, nvr);
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    (void)value;
-    return no_such_variables(c, "fmi2SetString", vr, nvr);
+    ENTER(F_SetString);
+    NEED(vr, nvr);
+    NEED(value, nvr);
+    return no_such_variables(inst, fname, vr, nvr);
 }
 
-/* ---- optional features this FMU does not offer ------------------------------ */
+/* ---- FMU state ------------------------------------------------------------ */
 
-static fmi2Status unsupported(fmi2Component c, const char *fn) {
-    INSTANCE(c);
-    logmsg(inst, fmi2Error, "logStatusError", "%s is not supported by this FMU", fn);
-    return fmi2Error;
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    ENTER(F_GetFMUstate);
+    NEED(state, 1);
+    if (*state && snapshot_valid((Snapshot *)*state)) { /* reuse the importer's earlier state */
+        ((Snapshot *)*state)->core = inst->core;
+        return fmi2OK;
+    }
+    Snapshot *s = snapshot_new(&inst->core);
+    if (!s) return fail(inst, fname, "out of memory");
+    *state = s;
+    return fmi2OK;
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2GetFMUstate"); }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)s; return unsupported(c, "fmi2SetFMUstate"); }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2FreeFMUstate"); }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
-    (void)s; (void)n;
-    return unsupported(c, "fmi2SerializedFMUstateSize");
+static fmi2Status set_core(Instance *inst, const char *fn, const Core *core) {
+    bool running = !(inst->state == ST_INSTANTIATED || inst->state == ST_INITIALIZATION);
+    if (core->initialized != running)
+        return fail(inst, fn, "the state was taken %s initialization, the instance is %s it",
+                    core->initialized ? "after" : "before", running ? "past" : "before");
+    inst->core = *core;
+    if (inst->state == ST_ERROR || inst->state == ST_TERMINATED)
+        inst->state = inst->type == fmi2CoSimulation ? ST_STEP_COMPLETE : ST_EVENT;
+    return fmi2OK;
 }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
-    (void)s; (void)b; (void)n;
-    return unsupported(c, "fmi2SerializeFMUstate");
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    ENTER(F_SetFMUstate);
+    if (!snapshot_valid((const Snapshot *)state)) return fail(inst, fname, "not an FMU state of this FMU");
+    return set_core(inst, fname, &((const Snapshot *)state)->core);
 }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
-    (void)s; (void)b; (void)n;
-    return unsupported(c, "fmi2DeSerializeFMUstate");
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    ENTER(F_FreeFMUstate);
+    if (!state || !*state) return fmi2OK;
+    if (!snapshot_valid((Snapshot *)*state)) return fail(inst, fname, "not an FMU state of this FMU");
+    snapshot_free((Snapshot *)*state);
+    *state = NULL;
+    return fmi2OK;
 }
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    ENTER(F_SerializedFMUstateSize);
+    NEED(size, 1);
+    if (!snapshot_valid((const Snapshot *)state)) return fail(inst, fname, "not an FMU state of this FMU");
+    *size = fmustate_serialized_size();
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    ENTER(F_SerializeFMUstate);
+    NEED(bytes, 1);
+    if (!snapshot_valid((const Snapshot *)state)) return fail(inst, fname, "not an FMU state of this FMU");
+    char msg[256];
+    if (!fmustate_serialize(&((const Snapshot *)state)->core, (unsigned char *)bytes, size, msg, sizeof msg))
+        return fail(inst, fname, "%s", msg);
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    ENTER(F_DeSerializeFMUstate);
+    NEED(bytes, size);
+    NEED(state, 1);
+    Core core;
+    char msg[256];
+    if (!fmustate_deserialize(&core, (const unsigned char *)bytes, size, msg, sizeof msg))
+        return fail(inst, fname, "%s", msg);
+    if (*state && snapshot_valid((Snapshot *)*state)) {
+        ((Snapshot *)*state)->core = core;
+        return fmi2OK;
+    }
+    Snapshot *s = snapshot_new(&core);
+    if (!s) return fail(inst, fname, "out of memory");
+    *state = s;
+    return fmi2OK;
+}
+
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
                                         fmi2Real dz[]) {
+    ENTER(F_GetDirectionalDerivative);
     (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
+    return fail(inst, fname, "not supported by this FMU");
 }
 
 /* ---- Model Exchange ----------------------------------------------------- */
 
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
-    INSTANCE(c);
-    REQUIRE(inst->type == fmi2ModelExchange && (inst->state == ST_EVENT || inst->state == ST_CONTINUOUS),
-            "fmi2EnterEventMode");
+    ENTER(F_EnterEventMode);
     inst->state = ST_EVENT;
     return fmi2OK;
 }
 
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
-    INSTANCE(c);
-    REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2NewDiscreteStates");
-    if (!info) return fail(inst, "%s", "fmi2NewDiscreteStates: null event info");
+    ENTER(F_NewDiscreteStates);
+    NEED(info, 1);
+    Model *model = &inst->core.model;
     bool y_changed;
-    model_set_time_base(&inst->model, inst->model.time);
-    model_update_modes(&inst->model, 0.0, inst->model.y, &y_changed);
+    model_set_time_base(model, model->time);
+    model_update_modes(model, 0.0, model->y, &y_changed);
     /* One pass reaches a fixed point: every module ends inside its new mode's
      * domain (a new slide starts at v = 0, inside v + v_eps > 0). */
     info->newDiscreteStatesNeeded = fmi2False;
@@ -426,75 +486,79 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
-    INSTANCE(c);
-    REQUIRE(inst->type == fmi2ModelExchange && inst->state == ST_EVENT, "fmi2EnterContinuousTimeMode");
+    ENTER(F_EnterContinuousTimeMode);
     inst->state = ST_CONTINUOUS;
     return fmi2OK;
 }
 
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
-    INSTANCE(c);
+    ENTER(F_CompletedIntegratorStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    REQUIRE_ME("fmi2CompletedIntegratorStep");
-    if (!enterEventMode || !terminateSimulation)
-        return fail(inst, "%s", "fmi2CompletedIntegratorStep: null argument");
+    NEED(enterEventMode, 1);
+    NEED(terminateSimulation, 1);
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2SetTime");
-    if (!isfinite(time)) return fail(inst, "%s", "fmi2SetTime: time is not finite");
-    inst->model.time = time;
+    ENTER(F_SetTime);
+    if (!isfinite(time)) return fail(inst, fname, "time %g is not finite", time);
+    inst->core.model.time = time;
     return fmi2OK;
 }
 
+#define NEED_COUNT(n, expected)                                                                   \
+    do {                                                                                          \
+        if ((n) != (expected)) return fail(inst, fname, "%s = %zu, the FMU has %d", #n, (size_t)(n), (int)(expected)); \
+    } while (0)
+
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2SetContinuousStates");
-    if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2SetContinuousStates: wrong number of states");
+    ENTER(F_SetContinuousStates);
+    NEED_COUNT(nx, N_STATES);
+    NEED(x, nx);
     for (size_t i = 0; i < nx; i++)
-        if (!isfinite(x[i])) return fail(inst, "%s", "fmi2SetContinuousStates: non-finite state");
-    memcpy(inst->model.y, x, sizeof inst->model.y);
+        if (!isfinite(x[i])) return fail(inst, fname, "state %zu is not finite", i);
+    memcpy(inst->core.model.y, x, sizeof inst->core.model.y);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2GetDerivatives");
-    if (nx != N_STATES || !derivatives) return fail(inst, "%s", "fmi2GetDerivatives: wrong number of states");
-    model_set_time_base(&inst->model, inst->model.time);
-    model_derivatives(&inst->model, 0.0, inst->model.y, derivatives);
+    ENTER(F_GetDerivatives);
+    NEED_COUNT(nx, N_STATES);
+    NEED(derivatives, nx);
+    Model *model = &inst->core.model;
+    model_set_time_base(model, model->time);
+    model_derivatives(model, 0.0, model->y, derivatives);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t nz) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2GetEventIndicators");
-    if (nz != N_FMU_EVENT_INDICATORS || !z) return fail(inst, "%s", "fmi2GetEventIndicators: wrong number");
+    ENTER(F_GetEventIndicators);
+    NEED_COUNT(nz, N_FMU_EVENT_INDICATORS);
+    NEED(z, nz);
+    Model *model = &inst->core.model;
     double dz[N_EVENT_INDICATORS];
-    model_set_time_base(&inst->model, inst->model.time);
-    model_event_indicators(&inst->model, 0.0, inst->model.y, z);
-    model_event_indicator_rates(&inst->model, 0.0, inst->model.y, dz);
+    model_set_time_base(model, model->time);
+    model_event_indicators(model, 0.0, model->y, z);
+    model_event_indicator_rates(model, 0.0, model->y, dz);
     for (int i = 0; i < N_MODULES; i++) z[N_EVENT_INDICATORS + i] = dz[2 * i];
     return fmi2OK;
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2GetContinuousStates");
-    if (nx != N_STATES || !x) return fail(inst, "%s", "fmi2GetContinuousStates: wrong number of states");
-    memcpy(x, inst->model.y, sizeof inst->model.y);
+    ENTER(F_GetContinuousStates);
+    NEED_COUNT(nx, N_STATES);
+    NEED(x, nx);
+    memcpy(x, inst->core.model.y, sizeof inst->core.model.y);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-    INSTANCE(c);
-    REQUIRE_ME("fmi2GetNominalsOfContinuousStates");
-    if (nx != N_STATES || !x_nominal) return fail(inst, "%s", "fmi2GetNominalsOfContinuousStates: wrong number");
+    ENTER(F_GetNominalsOfContinuousStates);
+    NEED_COUNT(nx, N_STATES);
+    NEED(x_nominal, nx);
     for (size_t i = 0; i < nx; i++) x_nominal[i] = 1.0;
     return fmi2OK;
 }
@@ -503,67 +567,82 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
-    (void)vr; (void)nvr; (void)order; (void)value;
-    return unsupported(c, "fmi2SetRealInputDerivatives (the FMU has no inputs)");
+    ENTER(F_SetRealInputDerivatives);
+    NEED(vr, nvr);
+    NEED(order, nvr);
+    NEED(value, nvr);
+    if (nvr == 0) return fmi2OK;
+    return fail(inst, fname, "value reference %u is not an input", vr[0]);
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[]) {
+    ENTER(F_GetRealOutputDerivatives);
     (void)vr; (void)nvr; (void)order; (void)value;
-    return unsupported(c, "fmi2GetRealOutputDerivatives");
+    return fail(inst, fname, "not supported by this FMU");
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    INSTANCE(c);
+    ENTER(F_DoStep);
     (void)noSetFMUStatePriorToCurrentPoint;
-    REQUIRE(inst->type == fmi2CoSimulation && inst->state == ST_STEP_COMPLETE, "fmi2DoStep");
+    Model *model = &inst->core.model;
+    if (!isfinite(currentCommunicationPoint))
+        return fail(inst, fname, "communication point %g is not finite", currentCommunicationPoint);
     if (!(communicationStepSize >= 0) || !isfinite(communicationStepSize))
-        return fail(inst, "%s", "fmi2DoStep: communication step size must be finite and >= 0");
-    if (fabs(currentCommunicationPoint - inst->model.time) > 1e-9 * fmax(1.0, fabs(inst->model.time))) {
-        logmsg(inst, fmi2Error, "logStatusError", "fmi2DoStep: communication point %.17g is not the FMU's time %.17g",
-               currentCommunicationPoint, inst->model.time);
-        return fmi2Error;
-    }
+        return fail(inst, fname, "communication step size %g must be finite and >= 0", communicationStepSize);
+    if (fabs(currentCommunicationPoint - model->time) > 1e-9 * fmax(1.0, fabs(model->time)))
+        return fail(inst, fname, "communication point %.17g is not the FMU's time %.17g", currentCommunicationPoint,
+                    model->time);
     char msg[256];
     /* step from the FMU's own time: the tolerance above must not let t_end fall behind it */
-    if (!solver_advance(&inst->solver, &inst->model, inst->model.time + communicationStepSize, msg, sizeof msg)) {
+    if (!solver_advance(&inst->core.solver, model, model->time + communicationStepSize, msg, sizeof msg)) {
         inst->state = ST_ERROR;
-        return fail(inst, "%s", msg);
+        return fail(inst, fname, "%s", msg);
     }
     return fmi2OK;
 }
 
-fmi2Status fmi2CancelStep(fmi2Component c) { return unsupported(c, "fmi2CancelStep"); }
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    ENTER(F_CancelStep);
+    return fmi2Error;
+}
 
-static fmi2Status no_status(fmi2Component c, const char *fn) {
-    INSTANCE(c);
+static fmi2Status no_status(Instance *inst, const char *fn) {
     logmsg(inst, fmi2Discard, "logStatusDiscard", "%s: doStep never runs asynchronously", fn);
     return fmi2Discard;
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    (void)s; (void)value;
-    return no_status(c, "fmi2GetStatus");
+    ENTER(F_GetStatus);
+    (void)s;
+    NEED(value, 1);
+    return no_status(inst, fname);
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    INSTANCE(c);
-    if (!value) return fail(inst, "%s", "fmi2GetRealStatus: null argument");
+    ENTER(F_GetRealStatus);
+    NEED(value, 1);
     if (s == fmi2LastSuccessfulTime) {
-        *value = inst->model.time;
+        *value = inst->core.model.time;
         return fmi2OK;
     }
-    return no_status(c, "fmi2GetRealStatus");
+    return no_status(inst, fname);
 }
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    (void)s; (void)value;
-    return no_status(c, "fmi2GetIntegerStatus");
+    ENTER(F_GetIntegerStatus);
+    (void)s;
+    NEED(value, 1);
+    return no_status(inst, fname);
 }
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    (void)s; (void)value;
-    return no_status(c, "fmi2GetBooleanStatus");
+    ENTER(F_GetBooleanStatus);
+    (void)s;
+    NEED(value, 1);
+    return no_status(inst, fname);
 }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    (void)s; (void)value;
-    return no_status(c, "fmi2GetStringStatus");
+    ENTER(F_GetStringStatus);
+    (void)s;
+    NEED(value, 1);
+    return no_status(inst, fname);
 }

@@ -3,21 +3,23 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #define TWO_PI 6.283185307179586476925286766559
 
 void model_default_parameters(Parameters *p) {
-    p->M = 1.0;
-    p->m = 0.3;
-    p->c = 130.0;
-    p->b = 1.0;
-    p->omega = 11.0;
-    for (int i = 0; i < N_MODULES; i++) p->phi0[i] = 0.0;
-    p->f_plus = 0.1;
-    p->f_minus = 0.4;
-    p->g = 10.0;
-    p->tolerance = 1e-8;
-    p->v_eps = 1e-10;
+    p->M = START_M;
+    p->m = START_m;
+    p->c = START_c;
+    p->b = START_b;
+    p->omega = START_omega;
+    for (int i = 0; i < N_MODULES; i++) p->phi0[i] = START_phi0;
+    p->f_plus = START_f_plus;
+    p->f_minus = START_f_minus;
+    p->g = START_g;
+    p->tolerance = START_tolerance;
+    p->v_eps = START_v_eps;
+    p->tolerance_set = false;
 }
 
 static bool bad(char *msg, size_t len, const char *name, double value, const char *rule) {
@@ -277,4 +279,154 @@ void model_outputs(const Model *model_in, Outputs *out) {
         if (i + 1 < N_MODULES) out->eta[i] = y[IX(i + 1)] - y[IX(i)];
     }
     out->dW_actuator = dy[IW];
+}
+
+/* ---- variables by value reference ---------------------------------------- */
+
+static const char *const module_field_names[] = {
+    [MF_x] = "x", [MF_v] = "v", [MF_mode] = "mode", [MF_R] = "R", [MF_F] = "F", [MF_xi] = "xi",
+    [MF_time_stuck] = "time_stuck", [MF_switches] = "switches", [MF_P_friction] = "P_friction",
+    [MF_P_actuator] = "P_actuator", [MF_F_spring] = "F_spring", [MF_der_x] = "der_x", [MF_der_v] = "der_v",
+};
+#define N_MODULE_FIELDS (sizeof module_field_names / sizeof module_field_names[0])
+
+/* Address of a settable Real (a parameter or a state's start value) and its
+ * name, or NULL. */
+static double *settable(Model *model, unsigned vr, const char **name) {
+    Parameters *p = &model->p;
+    switch (vr) {
+    case VR_M: *name = "M"; return &p->M;
+    case VR_m: *name = "m"; return &p->m;
+    case VR_c: *name = "c"; return &p->c;
+    case VR_b: *name = "b"; return &p->b;
+    case VR_omega: *name = "omega"; return &p->omega;
+    case VR_f_plus: *name = "f_plus"; return &p->f_plus;
+    case VR_f_minus: *name = "f_minus"; return &p->f_minus;
+    case VR_g: *name = "g"; return &p->g;
+    case VR_tolerance: *name = "tolerance"; return &p->tolerance;
+    case VR_v_eps: *name = "v_eps"; return &p->v_eps;
+    case VR_W_actuator: *name = "W_actuator"; return &model->y[IW];
+    default: break;
+    }
+    *name = NULL;
+    if (vr > VR_PHI0_BASE && vr <= VR_PHI0_BASE + N_MODULES) return &p->phi0[vr - VR_PHI0_BASE - 1];
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i >= 1 && i <= N_MODULES && f == MF_x) return &model->y[IX(i - 1)];
+    if (i >= 1 && i <= N_MODULES && f == MF_v) return &model->y[IV(i - 1)];
+    return NULL;
+}
+
+bool model_variable_name(unsigned vr, char *buf, size_t len) {
+    static const struct { unsigned vr; const char *name; } scalars[] = {
+        {VR_M, "M"}, {VR_m, "m"}, {VR_c, "c"}, {VR_b, "b"}, {VR_omega, "omega"}, {VR_f_plus, "f_plus"},
+        {VR_f_minus, "f_minus"}, {VR_g, "g"}, {VR_tolerance, "tolerance"}, {VR_v_eps, "v_eps"}, {VR_N, "N"},
+        {VR_X, "X"}, {VR_V, "V"}, {VR_W_friction, "W_friction"}, {VR_W_actuator, "W_actuator"},
+        {VR_der_W_actuator, "der(W_actuator)"},
+    };
+    for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++)
+        if (scalars[k].vr == vr) {
+            snprintf(buf, len, "%s", scalars[k].name);
+            return true;
+        }
+    if (vr > VR_PHI0_BASE && vr <= VR_PHI0_BASE + N_MODULES) {
+        snprintf(buf, len, "phi0[%u]", vr - VR_PHI0_BASE);
+        return true;
+    }
+    if (vr > VR_ETA_BASE && vr < VR_ETA_BASE + N_MODULES) {
+        snprintf(buf, len, "eta[%u]", vr - VR_ETA_BASE);
+        return true;
+    }
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i >= 1 && i <= N_MODULES && f >= 1 && f < N_MODULE_FIELDS && module_field_names[f]) {
+        if (f == MF_der_x || f == MF_der_v) snprintf(buf, len, "der(module[%u].%s)", i, f == MF_der_x ? "x" : "v");
+        else snprintf(buf, len, "module[%u].%s", i, module_field_names[f]);
+        return true;
+    }
+    return false;
+}
+
+VarStatus model_get_real(const Model *model, const Outputs *o, unsigned vr, double *value) {
+    const char *name;
+    const double *addr = settable((Model *)model, vr, &name);
+    if (addr) {
+        *value = *addr;
+        return VAR_OK;
+    }
+    switch (vr) {
+    case VR_X: *value = o->X; return VAR_OK;
+    case VR_V: *value = o->V; return VAR_OK;
+    case VR_W_friction: *value = o->W_friction; return VAR_OK;
+    case VR_der_W_actuator: *value = o->dW_actuator; return VAR_OK;
+    default: break;
+    }
+    if (vr > VR_ETA_BASE && vr < VR_ETA_BASE + N_MODULES) {
+        *value = o->eta[vr - VR_ETA_BASE - 1];
+        return VAR_OK;
+    }
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i < 1 || i > N_MODULES) return VAR_UNKNOWN;
+    i--;
+    switch (f) {
+    case MF_R: *value = o->R[i]; return VAR_OK;
+    case MF_F: *value = o->F[i]; return VAR_OK;
+    case MF_xi: *value = o->xi[i]; return VAR_OK;
+    case MF_time_stuck: *value = o->time_stuck[i]; return VAR_OK;
+    case MF_P_friction: *value = o->P_friction[i]; return VAR_OK;
+    case MF_P_actuator: *value = o->P_actuator[i]; return VAR_OK;
+    case MF_F_spring: *value = o->F_spring[i]; return VAR_OK;
+    case MF_der_x: *value = o->dx[i]; return VAR_OK;
+    case MF_der_v: *value = o->dv[i]; return VAR_OK;
+    default: return VAR_UNKNOWN;
+    }
+}
+
+VarStatus model_get_integer(const Model *model, unsigned vr, int *value) {
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (vr == VR_N) *value = N_MODULES;
+    else if (i >= 1 && i <= N_MODULES && f == MF_mode) *value = model->mode[i - 1];
+    else if (i >= 1 && i <= N_MODULES && f == MF_switches) *value = model->switches[i - 1];
+    else return VAR_UNKNOWN;
+    return VAR_OK;
+}
+
+VarStatus model_set_real(Model *model, unsigned vr, double value, bool initialized, char *msg, size_t len) {
+    const char *fixed;
+    char name[48];
+    double *addr = settable(model, vr, &fixed);
+    if (!addr) {
+        double dummy;
+        Outputs o;
+        if (!model_variable_name(vr, name, sizeof name)) return VAR_UNKNOWN;
+        memset(&o, 0, sizeof o);
+        if (model_get_real(model, &o, vr, &dummy) != VAR_OK) return VAR_UNKNOWN; /* not a Real */
+        snprintf(msg, len, "%s is an output: it cannot be set", name);
+        return VAR_NOT_SETTABLE;
+    }
+    model_variable_name(vr, name, sizeof name);
+    if (initialized) {
+        snprintf(msg, len, "%s can only be set before initialization", name);
+        return VAR_NOT_SETTABLE;
+    }
+    if (!isfinite(value)) {
+        snprintf(msg, len, "invalid value %g for %s: must be finite", value, name);
+        return VAR_INVALID;
+    }
+    double old = *addr;
+    *addr = value;
+    if (!model_check_parameters(&model->p, msg, len)) {
+        *addr = old; /* keep the instance usable */
+        return VAR_INVALID;
+    }
+    if (vr == VR_tolerance) model->p.tolerance_set = true;
+    return VAR_OK;
+}
+
+bool model_setup_tolerance(Model *model, double tolerance, char *msg, size_t len) {
+    if (model->p.tolerance_set) return true;
+    if (!(tolerance > 0 && tolerance < 1)) {
+        snprintf(msg, len, "invalid tolerance %g in the experiment set-up: must be in (0, 1)", tolerance);
+        return false;
+    }
+    model->p.tolerance = tolerance;
+    return true;
 }

@@ -11,47 +11,26 @@
 #include <stddef.h>
 
 #include "config.h"
+#include "interface.h"
 
-/* Continuous state vector: x[0..N-1], v[0..N-1], W_actuator. */
-#define N_STATES (2 * N_MODULES + 1)
-#define IX(i) (i)
-#define IV(i) (N_MODULES + (i))
-#define IW (2 * N_MODULES)
-
-/* Two switching indicators per module (see model_event_indicators).  Model
- * Exchange exposes one more per module, the rate of the first: an importer that
- * compares signs at step ends then stops at every extremum, so between two
- * events each indicator is monotone and a brief crossing cannot hide inside a
- * step.  The co-simulation solver finds those extrema itself. */
-#define N_EVENT_INDICATORS (2 * N_MODULES)
-#define N_FMU_EVENT_INDICATORS (3 * N_MODULES)
-
+/* Value references, start values, the state order (IX, IV, IW, N_STATES) and
+ * the indicator counts come from the interface table in
+ * fmu_build/model_description.py, through the generated interface.h.
+ *
+ * N_EVENT_INDICATORS switching indicators per chain (two per module, see
+ * model_event_indicators).  Model Exchange exposes one more per module
+ * (N_FMU_EVENT_INDICATORS), the rate of the first: an importer that compares
+ * signs at step ends then stops at every extremum, so between two events each
+ * indicator is monotone and a brief crossing cannot hide inside a step.  The
+ * co-simulation solver finds those extrema itself. */
 typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
-
-/* Value references.  fmu_build/model_description.py assigns the same numbers
- * (a test reads every variable through the binary to keep the two in step). */
-enum {
-    VR_M = 1, VR_m = 2, VR_c = 3, VR_b = 4, VR_omega = 5,
-    VR_f_plus = 6, VR_f_minus = 7, VR_g = 8, VR_tolerance = 9, VR_v_eps = 10,
-    VR_N = 11,
-    VR_X = 30, VR_V = 31, VR_W_friction = 32, VR_W_actuator = 33,
-    VR_der_W_actuator = 34,
-    VR_PHI0_BASE = 1000,   /* phi0[i]   = 1000 + i, i = 1..N   */
-    VR_ETA_BASE = 2000,    /* eta[j]    = 2000 + j, j = 1..N-1 */
-    VR_MODULE_STRIDE = 10000 /* module[i].field = 10000 i + field */
-};
-
-enum {
-    MF_x = 1, MF_v = 2, MF_mode = 3, MF_R = 4, MF_F = 5, MF_xi = 6,
-    MF_time_stuck = 7, MF_switches = 8, MF_P_friction = 9, MF_P_actuator = 10,
-    MF_F_spring = 11, MF_der_x = 12, MF_der_v = 13
-};
 
 typedef struct {
     double M, m, c, b, omega, phi0[N_MODULES];
     double f_plus, f_minus, g;
     double tolerance; /* relative tolerance of the co-simulation solver */
     double v_eps;     /* velocity margin of the rest-arrival indicators */
+    bool tolerance_set; /* set explicitly: the experiment's tolerance must not override it */
 } Parameters;
 
 typedef struct {
@@ -131,5 +110,29 @@ typedef struct {
 } Outputs;
 
 void model_outputs(const Model *model, Outputs *out);
+
+/* ---- variables by value reference (the API layers hold no variable list) ---- */
+
+typedef enum {
+    VAR_OK = 0,
+    VAR_UNKNOWN,      /* no variable of this type has this value reference */
+    VAR_NOT_SETTABLE, /* exists, but cannot be set (now) */
+    VAR_INVALID       /* the value was refused; msg says why */
+} VarStatus;
+
+/* Name of the variable with value reference vr into buf; false if there is none. */
+bool model_variable_name(unsigned vr, char *buf, size_t len);
+
+/* Real variable vr; out holds model_outputs() of the same model. */
+VarStatus model_get_real(const Model *model, const Outputs *out, unsigned vr, double *value);
+VarStatus model_get_integer(const Model *model, unsigned vr, int *value);
+
+/* Set Real variable vr.  Before initialization (initialized = false) the
+ * parameters and the start values of the states; afterwards nothing else.
+ * A refused value leaves the model unchanged and explains itself in msg. */
+VarStatus model_set_real(Model *model, unsigned vr, double value, bool initialized, char *msg, size_t len);
+
+/* The experiment's tolerance, unless the parameter was set explicitly. */
+bool model_setup_tolerance(Model *model, double tolerance, char *msg, size_t len);
 
 #endif
