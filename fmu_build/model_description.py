@@ -222,11 +222,12 @@ def _model_description(n_modules: int, guid: str) -> str:
                         "non-symmetric Coulomb friction and exact stick-slip",
             generationTool="VibroDrive fmu_build", variableNamingConvention="structured",
             numberOfEventIndicators=FMU_INDICATORS_PER_MODULE * n_modules) + ">",
-        f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true">',
+        f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true"'
+        ' canGetAndSetFMUstate="true" canSerializeFMUstate="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </ModelExchange>",
         f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true"'
-        ' canNotUseMemoryManagementFunctions="true">',
+        ' canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </CoSimulation>",
         "  <UnitDefinitions>",

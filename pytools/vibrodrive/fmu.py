@@ -111,6 +111,24 @@ class FMUDriver:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
 
+    def save_state(self) -> bytes:
+        """The instance's complete state, serialized (fmi2GetFMUstate + fmi2SerializeFMUstate)."""
+        state = self._call("fmi2GetFMUstate", self._fmu.getFMUstate)
+        try:
+            return bytes(self._call("fmi2SerializeFMUstate", self._fmu.serializeFMUstate, state))
+        finally:
+            self._fmu.freeFMUstate(state)
+
+    def restore_state(self, data: bytes) -> None:
+        """Continue from a state of save_state (this process's or another's, same FMU build)."""
+        self.messages.clear()
+        state = self._call("fmi2DeSerializeFMUstate", self._fmu.deSerializeFMUstate, data)
+        try:
+            self._call("fmi2SetFMUstate", self._fmu.setFMUstate, state)
+        finally:
+            self._fmu.freeFMUstate(state)
+        self.time = self._fmu.getRealStatus(2)  # fmi2LastSuccessfulTime
+
     def close(self) -> None:
         if self._fmu is not None:
             try:
