@@ -24,13 +24,15 @@ HEADER_FILES = ["config.h", "interface.h", "model.h", "solver.h", "fmustate.h"]
 
 # value-reference layout (written into src/interface.h by c_header())
 VR_PHI0_BASE, VR_ETA_BASE, VR_MODULE_STRIDE = 1000, 2000, 10000
+VR_F_EXT_BASE, VR_DELTA_OMEGA_BASE = 3000, 4000  # inputs F_ext[i], delta_omega[i]
 MODULE_FIELDS = {"x": 1, "v": 2, "mode": 3, "R": 4, "F": 5, "xi": 6, "time_stuck": 7,
                  "switches": 8, "P_friction": 9, "P_actuator": 10, "F_spring": 11,
-                 "der(x)": 12, "der(v)": 13}
+                 "der(x)": 12, "der(v)": 13, "theta": 14, "der(theta)": 15}
 
 # The continuous-state vector, block by block: (C index macro, variable name,
 # one per module?).  A per-module block's macro takes the module index 0..N-1.
-STATE_BLOCKS = [("IX", "module[{i}].x", True), ("IV", "module[{i}].v", True), ("IW", "W_actuator", False)]
+STATE_BLOCKS = [("IX", "module[{i}].x", True), ("IV", "module[{i}].v", True), ("IW", "W_actuator", False),
+                ("ITH", "module[{i}].theta", True), ("IWE", "W_external", False)]
 # Switching indicators per module used by the model and the co-simulation
 # solver; Model Exchange exposes one more per module (the rate of the first).
 MODEL_INDICATORS_PER_MODULE = 2
@@ -101,7 +103,16 @@ def variables(n_modules: int) -> list[Variable]:
                  causality="output", initial="exact", start=0.0, unit="J"),
         Variable("der(W_actuator)", 34, "power of the drives on the internal masses", unit="W",
                  derivative_of="W_actuator"),
+        Variable("W_external", 35, "cumulative work of the external forces F_ext",
+                 causality="output", initial="exact", start=0.0, unit="J"),
+        Variable("der(W_external)", 36, "power of the external forces F_ext", unit="W",
+                 derivative_of="W_external"),
     ]
+    vs += [Variable(f"F_ext[{i}]", VR_F_EXT_BASE + i, "external force on each body (a load, a tether, a slope)",
+                    causality="input", start=0.0, unit="N") for i in range(1, n_modules + 1)]
+    vs += [Variable(f"delta_omega[{i}]", VR_DELTA_OMEGA_BASE + i,
+                    "offset of each module's drive frequency: module i is driven at omega + delta_omega[i]",
+                    causality="input", start=0.0, unit="rad/s") for i in range(1, n_modules + 1)]
     vs += [out(f"eta[{j}]", VR_ETA_BASE + j, "spring elongation, eta[j] = module[j+1].x - module[j].x", "m")
            for j in range(1, n_modules)]
     for i in range(1, n_modules + 1):
@@ -129,6 +140,10 @@ def variables(n_modules: int) -> list[Variable]:
                      derivative_of=p + "x"),
             Variable(f"der({p}v)", vr("der(v)"), "acceleration of the body", unit="m/s2",
                      derivative_of=p + "v"),
+            Variable(p + "theta", vr("theta"), "phase of the drive, xi = b*sin(theta)", initial="calculated",
+                     unit="rad"),
+            Variable(f"der({p}theta)", vr("der(theta)"), "drive frequency, omega + delta_omega", unit="rad/s",
+                     derivative_of=p + "theta"),
         ]
     return vs
 
@@ -159,7 +174,8 @@ def c_header() -> str:
     out += ["", "/* indexed variables: phi0[i] = VR_PHI0_BASE + i, eta[j] = VR_ETA_BASE + j,",
             " * module[i].field = VR_MODULE_STRIDE * i + MF_field (i, j from 1) */",
             f"#define VR_PHI0_BASE {VR_PHI0_BASE}", f"#define VR_ETA_BASE {VR_ETA_BASE}",
-            f"#define VR_MODULE_STRIDE {VR_MODULE_STRIDE}"]
+            f"#define VR_MODULE_STRIDE {VR_MODULE_STRIDE}",
+            f"#define VR_F_EXT_BASE {VR_F_EXT_BASE}", f"#define VR_DELTA_OMEGA_BASE {VR_DELTA_OMEGA_BASE}"]
     out += [f"#define MF_{_c_name(f)} {k}" for f, k in MODULE_FIELDS.items()]
     out += ["", "/* start values of the parameters */"]
     out += [f"#define START_{_c_name(v.name)} {_fmt(v.start)}" for v in vs
@@ -226,7 +242,7 @@ def _model_description(n_modules: int, guid: str) -> str:
         ' canGetAndSetFMUstate="true" canSerializeFMUstate="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </ModelExchange>",
-        f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true"'
+        f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true"'
         ' canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </CoSimulation>",
@@ -255,7 +271,8 @@ def _model_description(n_modules: int, guid: str) -> str:
     derivatives = {v.derivative_of: v for v in vs if v.derivative_of}
     lines += [f'      <Unknown index="{index[derivatives[s].name]}"/>' for s in state_names(n_modules)]
     lines += ["    </Derivatives>", "    <InitialUnknowns>"]
-    initial = [v for v in vs if (v.causality == "output" and v.initial == "calculated") or v.derivative_of]
+    initial = [v for v in vs if (v.causality == "output" and v.initial == "calculated") or v.derivative_of
+               or (v.name in state_names(n_modules) and v.initial == "calculated")]
     lines += [f'      <Unknown index="{index[v.name]}"/>' for v in sorted(initial, key=lambda v: index[v.name])]
     lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)

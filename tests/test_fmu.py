@@ -43,7 +43,7 @@ def test_fmu_contents_and_interface(fmu_path):
     md = read_model_description(str(fmu_path))
     assert md.modelExchange and md.coSimulation
     assert md.numberOfEventIndicators == 9
-    assert len(md.derivatives) == 7
+    assert len(md.derivatives) == 11  # x, v, theta per module, W_actuator, W_external
     for v in md.modelVariables:
         assert v.description, v.name
         if v.type == "Real" and v.name not in ("N",):
@@ -294,7 +294,7 @@ def test_chain_length_is_a_build_flag(tmp_path):
                    check=True, capture_output=True, timeout=120)
     assert validate_fmu(str(out)) == []
     md = read_model_description(str(out))
-    assert md.numberOfEventIndicators == 15 and len(md.derivatives) == 11
+    assert md.numberOfEventIndicators == 15 and len(md.derivatives) == 17
     values = {f"phi0[{i}]": 0.7 for i in range(1, 6)}
     r = simulate_fmu(str(out), start_values=values, stop_time=5.0, output_interval=0.1,
                      output=[f"module[{i}].x" for i in range(1, 6)] + ["eta[4]"])

@@ -82,11 +82,13 @@ def _expected(frame, d):
             m + "switches": (np.concatenate([[0], np.cumsum(mode[1:, i] != mode[:-1, i])]), 0.5),
             m + "x": (np.concatenate([[0], np.cumsum(0.5 * (v[1:, i] + v[:-1, i]) * dt)]), 1e-3),
             m + "mode": (np.where(v[:, i] > 0, 1, np.where(v[:, i] < 0, -1, mode[:, i])), 0),
+            m + "theta": (theta, 1e-12), f"der({m}theta)": (np.full_like(t, d.omega), 0),
         })
     exp["der(W_actuator)"] = (P_act_total, 1e-12)
     trapz = lambda p: np.concatenate([[0], np.cumsum(0.5 * (p[1:] + p[:-1]) * dt)])  # noqa: E731
     exp["W_actuator"] = (trapz(P_act_total), 2e-3)
     exp["W_friction"] = (trapz(P_fric_total), 2e-3)
+    exp["W_external"] = exp["der(W_external)"] = (np.zeros_like(t), 0)  # no external force in this run
     exp["module[1].v"] = exp["module[2].v"] = exp["module[3].v"] = None  # the states themselves
     return exp
 
@@ -106,7 +108,7 @@ def _mismatches(frame, d):
 @pytest.fixture(scope="module")
 def run(fmu):
     names = [v.name for v in read_model_description(str(fmu.path)).modelVariables
-             if v.causality == "output" or v.name.startswith("der(")]
+             if v.causality == "output" or v.name.startswith("der(") or v.name in md.state_names(3)]
     frame = simulate(STICK_SLIP, t_end=40.0, dt=0.005, outputs=names, fmu=fmu, tolerance=1e-10)
     return names, frame, STICK_SLIP.to_dimensional()
 
@@ -160,6 +162,7 @@ def raw(fmu, name, *argtypes):
 
 
 OK, ERROR = 0, 3
+NX = len(md.state_names(3))
 VRS = ctypes.POINTER(ctypes.c_uint)
 REALS = ctypes.POINTER(ctypes.c_double)
 
@@ -180,17 +183,17 @@ def test_calls_outside_their_states_are_refused(api):
                ctypes.c_double)(0, 0.0, 0.0, 0, 0.0) == ERROR                   # only in Instantiated
     cs.exitInitializationMode()
     assert get_real(X, 1, out) == OK
-    assert raw(cs, "fmi2GetDerivatives", REALS, ctypes.c_size_t)((ctypes.c_double * 7)(), 7) == ERROR  # ME on CS
+    assert raw(cs, "fmi2GetDerivatives", REALS, ctypes.c_size_t)((ctypes.c_double * NX)(), NX) == ERROR  # ME on CS
     assert raw(cs, "fmi2EnterInitializationMode")() == ERROR
     cs.terminate()
     assert raw(cs, "fmi2DoStep", ctypes.c_double, ctypes.c_double, ctypes.c_int)(0.0, 1.0, 1) == ERROR
     assert get_real(X, 1, out) == OK                                             # reading after Terminate is fine
     me = make("ME")
-    assert raw(me, "fmi2GetDerivatives", REALS, ctypes.c_size_t)((ctypes.c_double * 7)(), 7) == ERROR  # Instantiated
+    assert raw(me, "fmi2GetDerivatives", REALS, ctypes.c_size_t)((ctypes.c_double * NX)(), NX) == ERROR  # Instantiated
     me.setupExperiment(startTime=0.0)
     me.enterInitializationMode()
     me.exitInitializationMode()                                                 # -> Event Mode
-    assert raw(me, "fmi2SetContinuousStates", REALS, ctypes.c_size_t)((ctypes.c_double * 7)(), 7) == ERROR
+    assert raw(me, "fmi2SetContinuousStates", REALS, ctypes.c_size_t)((ctypes.c_double * NX)(), NX) == ERROR
     assert raw(me, "fmi2CompletedIntegratorStep", ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)(
         1, None, None) == ERROR
     assert raw(me, "fmi2DoStep", ctypes.c_double, ctypes.c_double, ctypes.c_int)(0.0, 1.0, 1) == ERROR
@@ -212,7 +215,7 @@ def test_null_arrays_and_wrong_counts_are_refused(api):
     assert get_real((ctypes.c_uint * 1)(999), 1, (ctypes.c_double * 1)()) == ERROR  # no such variable
     for fn in ("fmi2GetDerivatives", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates"):
         f = raw(me, fn, REALS, ctypes.c_size_t)
-        assert f((ctypes.c_double * 8)(), 6) == ERROR and f(None, 7) == ERROR and f((ctypes.c_double * 7)(), 7) == OK
+        assert f((ctypes.c_double * 8)(), 6) == ERROR and f(None, 7) == ERROR and f((ctypes.c_double * NX)(), NX) == OK
     z = raw(me, "fmi2GetEventIndicators", REALS, ctypes.c_size_t)
     assert z((ctypes.c_double * 9)(), 8) == ERROR and z((ctypes.c_double * 9)(), 9) == OK
     set_real = raw(me, "fmi2SetReal", VRS, ctypes.c_size_t, REALS)

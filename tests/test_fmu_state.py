@@ -169,7 +169,9 @@ def test_model_exchange_state_round_trip(fmu_path, tmp_path):
     me.getContinuousStates(got, n)
     assert list(got) == x
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    assert me.getReal([vr["module[1].xi"]])[0] == pytest.approx(np.sin(11.0 * 1.5))  # the time came back too
+    theta = x[[dv.variable.name for dv in md.derivatives].index("der(module[1].theta)")]
+    assert me.getReal([vr["module[1].xi"]])[0] == pytest.approx(np.sin(theta))
+    assert me.getReal([vr["module[1].time_stuck"]])[0] == 1.5  # stuck since t = 0: the time came back too
     me.freeFMUstate(restored)
     me.terminate()
     me.freeInstance()

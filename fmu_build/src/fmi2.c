@@ -264,6 +264,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
             inst->state = ST_ERROR;
             return fail(inst, fname, "non-finite start value of a state");
         }
+    /* ME: the importer integrates the drive phase theta itself */
+    core->model.absolute_phase = inst->type == fmi2ModelExchange;
     model_initialize(&core->model, core->start_time);
     if (inst->type == fmi2CoSimulation) {
         solver_start(&core->solver, &core->model, core->start_time);
@@ -326,7 +328,9 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     NEED(value, nvr);
     for (size_t k = 0; k < nvr; k++) {
         char msg[256] = "";
-        VarStatus st = model_set_real(&inst->core.model, vr[k], value[k], inst->core.initialized, msg, sizeof msg);
+        SetPhase phase = !inst->core.initialized ? SET_BEFORE_INIT
+                         : inst->state == ST_CONTINUOUS ? SET_CONTINUOUS : SET_AT_EVENT;
+        VarStatus st = model_set_real(&inst->core.model, vr[k], value[k], phase, msg, sizeof msg);
         if (st != VAR_OK) return var_error(inst, fname, st, vr[k], msg);
     }
     return fmi2OK;
@@ -471,9 +475,12 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     ENTER(F_NewDiscreteStates);
     NEED(info, 1);
     Model *model = &inst->core.model;
-    bool y_changed;
+    bool y_changed, jumped;
+    /* a drive frequency changed in Event Mode jumps first (momentum kept) */
+    jumped = model_apply_input_jumps(model, model->time, model->y);
     model_set_time_base(model, model->time);
     model_update_modes(model, 0.0, model->y, &y_changed);
+    y_changed = y_changed || jumped;
     /* One pass reaches a fixed point: every module ends inside its new mode's
      * domain (a new slide starts at v = 0, inside v + v_eps > 0). */
     info->newDiscreteStatesNeeded = fmi2False;
@@ -571,8 +578,12 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
     NEED(vr, nvr);
     NEED(order, nvr);
     NEED(value, nvr);
-    if (nvr == 0) return fmi2OK;
-    return fail(inst, fname, "value reference %u is not an input", vr[0]);
+    for (size_t k = 0; k < nvr; k++) {
+        char msg[256] = "";
+        VarStatus st = model_set_input_derivative(&inst->core.model, vr[k], order[k], value[k], msg, sizeof msg);
+        if (st != VAR_OK) return var_error(inst, fname, st, vr[k], msg);
+    }
+    return fmi2OK;
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

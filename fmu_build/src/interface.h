@@ -23,12 +23,16 @@
 #define VR_W_friction 32
 #define VR_W_actuator 33
 #define VR_der_W_actuator 34
+#define VR_W_external 35
+#define VR_der_W_external 36
 
 /* indexed variables: phi0[i] = VR_PHI0_BASE + i, eta[j] = VR_ETA_BASE + j,
  * module[i].field = VR_MODULE_STRIDE * i + MF_field (i, j from 1) */
 #define VR_PHI0_BASE 1000
 #define VR_ETA_BASE 2000
 #define VR_MODULE_STRIDE 10000
+#define VR_F_EXT_BASE 3000
+#define VR_DELTA_OMEGA_BASE 4000
 #define MF_x 1
 #define MF_v 2
 #define MF_mode 3
@@ -42,6 +46,8 @@
 #define MF_F_spring 11
 #define MF_der_x 12
 #define MF_der_v 13
+#define MF_theta 14
+#define MF_der_theta 15
 
 /* start values of the parameters */
 #define START_M 1.0
@@ -60,7 +66,9 @@
 #define IX(i) (0 * N_MODULES + 0 + (i))
 #define IV(i) (1 * N_MODULES + 0 + (i))
 #define IW (2 * N_MODULES + 0)
-#define N_STATES (2 * N_MODULES + 1)
+#define ITH(i) (2 * N_MODULES + 1 + (i))
+#define IWE (3 * N_MODULES + 1)
+#define N_STATES (3 * N_MODULES + 2)
 
 #define N_EVENT_INDICATORS (2 * N_MODULES)
 #define N_FMU_EVENT_INDICATORS (3 * N_MODULES)

@@ -67,13 +67,60 @@ void model_set_time_base(Model *model, double t) {
 double model_F_plus(const Parameters *p) { return (p->M + p->m) * p->f_plus * p->g; }
 double model_F_minus(const Parameters *p) { return (p->M + p->m) * p->f_minus * p->g; }
 
-/* sin and cos of (omega tau + phase_i) for all modules from one sincos pair. */
-static void excitation_phases(const Model *model, double tau, double *s, double *co) {
-    double a = model->p.omega * tau, sa = sin(a), ca = cos(a);
-    for (int i = 0; i < N_MODULES; i++) {
-        s[i] = sa * model->cos_phase[i] + ca * model->sin_phase[i];
-        co[i] = ca * model->cos_phase[i] - sa * model->sin_phase[i];
+double model_delta_omega(const Model *model, int i, double t) {
+    return model->delta_omega[i] + model->ddelta_omega[i] * (t - model->u_t0);
+}
+
+double model_F_ext(const Model *model, int i, double t) {
+    return model->F_ext[i] + model->dF_ext[i] * (t - model->u_t0);
+}
+
+/* The drive of every module at t_base + tau: sin and cos of its phase theta_i,
+ * its frequency w_i = omega + delta_omega_i and rate dw_i, and the external
+ * force.  Co-simulation: one sincos pair rotates the phases reduced at the
+ * base, and a nonzero phase advance rotates once more. */
+typedef struct {
+    double s[N_MODULES], co[N_MODULES], w[N_MODULES], dw[N_MODULES], F_ext[N_MODULES], dF_ext[N_MODULES];
+} Drive;
+
+static void drive_at(const Model *model, double tau, const double *y, Drive *d) {
+    const double t = model->t_base + tau;
+    if (model->absolute_phase) {
+        for (int i = 0; i < N_MODULES; i++) {
+            d->s[i] = sin(y[ITH(i)]);
+            d->co[i] = cos(y[ITH(i)]);
+        }
+    } else {
+        double a = model->p.omega * tau, sa = sin(a), ca = cos(a);
+        for (int i = 0; i < N_MODULES; i++) {
+            d->s[i] = sa * model->cos_phase[i] + ca * model->sin_phase[i];
+            d->co[i] = ca * model->cos_phase[i] - sa * model->sin_phase[i];
+            double th = y[ITH(i)];
+            if (th != 0.0) {
+                double st = sin(th), ct = cos(th), s0 = d->s[i];
+                d->s[i] = s0 * ct + d->co[i] * st;
+                d->co[i] = d->co[i] * ct - s0 * st;
+            }
+        }
     }
+    for (int i = 0; i < N_MODULES; i++) {
+        d->w[i] = model->p.omega + model_delta_omega(model, i, t);
+        d->dw[i] = model->ddelta_omega[i];
+        d->F_ext[i] = model_F_ext(model, i, t);
+        d->dF_ext[i] = model->dF_ext[i];
+    }
+}
+
+/* Inertia force of the internal mass, -m xi'' = m b (w^2 sin theta - w' cos theta). */
+static double drive_force(const Parameters *p, const Drive *d, int i) {
+    double drive = p->m * p->b * d->w[i] * d->w[i];
+    return drive * d->s[i] - p->m * p->b * d->dw[i] * d->co[i];
+}
+
+static double xi_dot(const Parameters *p, const Drive *d, int i) { return p->b * d->w[i] * d->co[i]; }
+
+static double xi_ddot(const Parameters *p, const Drive *d, int i) {
+    return -p->b * d->w[i] * d->w[i] * d->s[i] + p->b * d->dw[i] * d->co[i];
 }
 
 static void spring_forces(const Parameters *p, const double *y, double *Fs) {
@@ -87,11 +134,13 @@ static void spring_forces(const Parameters *p, const double *y, double *Fs) {
 
 void model_forces(const Model *model, double tau, const double *y, double *F) {
     const Parameters *p = &model->p;
-    double s[N_MODULES], co[N_MODULES];
-    excitation_phases(model, tau, s, co);
+    Drive d;
+    drive_at(model, tau, y, &d);
     spring_forces(p, y, F);
-    double drive = p->m * p->b * p->omega * p->omega;
-    for (int i = 0; i < N_MODULES; i++) F[i] += drive * s[i];
+    for (int i = 0; i < N_MODULES; i++) {
+        F[i] += drive_force(p, &d, i);
+        F[i] += d.F_ext[i];
+    }
 }
 
 static double friction(const Model *model, int i, double F) {
@@ -104,21 +153,24 @@ static double friction(const Model *model, int i, double F) {
 
 void model_derivatives(const Model *model, double tau, const double *y, double *dy) {
     const Parameters *p = &model->p;
-    double s[N_MODULES], co[N_MODULES], Fs[N_MODULES];
-    excitation_phases(model, tau, s, co);
+    double Fs[N_MODULES];
+    Drive d;
+    drive_at(model, tau, y, &d);
     spring_forces(p, y, Fs);
-    double Mt = p->M + p->m, drive = p->m * p->b * p->omega * p->omega;
-    double power = 0.0;
+    double Mt = p->M + p->m;
+    double power = 0.0, power_ext = 0.0;
     for (int i = 0; i < N_MODULES; i++) {
         double a = 0.0;
-        if (model->mode[i] != MODE_STUCK) a = (Fs[i] + drive * s[i] - friction(model, i, 0.0)) / Mt;
+        if (model->mode[i] != MODE_STUCK) a = (Fs[i] + drive_force(p, &d, i) + d.F_ext[i] - friction(model, i, 0.0)) / Mt;
         dy[IX(i)] = model->mode[i] == MODE_STUCK ? 0.0 : y[IV(i)];
         dy[IV(i)] = a;
         /* force of the drive on the internal mass times its relative velocity */
-        double xi_dot = p->b * p->omega * co[i], xi_ddot = -p->b * p->omega * p->omega * s[i];
-        power += p->m * (a + xi_ddot) * xi_dot;
+        power += p->m * (a + xi_ddot(p, &d, i)) * xi_dot(p, &d, i);
+        power_ext += d.F_ext[i] * dy[IX(i)];
+        dy[ITH(i)] = model->absolute_phase ? d.w[i] : d.w[i] - p->omega;
     }
     dy[IW] = power;
+    dy[IWE] = power_ext;
 }
 
 void model_event_indicators(const Model *model, double tau, const double *y, double *z) {
@@ -146,14 +198,16 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
 
 void model_event_indicator_rates(const Model *model, double tau, const double *y, double *dz) {
     const Parameters *p = &model->p;
-    double s[N_MODULES], co[N_MODULES], dy[N_STATES];
-    excitation_phases(model, tau, s, co);
+    double dy[N_STATES];
+    Drive d;
+    drive_at(model, tau, y, &d);
     model_derivatives(model, tau, y, dy);
-    double drive_rate = p->m * p->b * p->omega * p->omega * p->omega;
     for (int i = 0; i < N_MODULES; i++) {
         if (model->mode[i] == MODE_STUCK) {
-            /* dF_i/dt: the springs see the neighbours' velocities */
-            double dF = drive_rate * co[i];
+            /* dF_i/dt: the drive (w' constant), the load, and the springs, which
+             * see the neighbours' velocities */
+            double drive_rate = p->m * p->b * d.w[i] * d.w[i] * d.w[i];
+            double dF = drive_rate * d.co[i] + 3.0 * p->m * p->b * d.w[i] * d.dw[i] * d.s[i] + d.dF_ext[i];
             if (i + 1 < N_MODULES) dF += p->c * (dy[IX(i + 1)] - dy[IX(i)]);
             if (i > 0) dF -= p->c * (dy[IX(i)] - dy[IX(i - 1)]);
             dz[2 * i] = dz[2 * i + 1] = dF;
@@ -171,8 +225,29 @@ static int rest_mode(const Parameters *p, double F) {
     return MODE_STUCK;
 }
 
+/* Bookkeeping of a mode change of module i at time t (stuck time, exact dissipation). */
+static void record_switch(Model *model, int i, int mode, double t, const double *y) {
+    int old = model->mode[i];
+    model->switches[i]++;
+    if (old == MODE_STUCK) {
+        model->time_stuck_done[i] += t - model->stuck_since[i];
+    } else {
+        model->W_friction_done[i] += friction(model, i, 0.0) * (y[IX(i)] - model->slide_x0[i]);
+    }
+    if (mode == MODE_STUCK) model->stuck_since[i] = t;
+    else model->slide_x0[i] = y[IX(i)];
+    model->mode[i] = mode;
+}
+
 void model_initialize(Model *model, double t0) {
     model_set_time_base(model, t0);
+    model->u_t0 = t0;
+    for (int i = 0; i < N_MODULES; i++) {
+        model->delta_omega_applied[i] = model->delta_omega[i];
+        /* the drive phase starts at omega t0 + phi0 (its advance at 0) */
+        model->y[ITH(i)] = model->absolute_phase ? model->p.omega * t0 + model->p.phi0[i] : 0.0;
+    }
+    model->inputs_changed = false;
     double F[N_MODULES];
     model_forces(model, 0.0, model->y, F);
     for (int i = 0; i < N_MODULES; i++) {
@@ -229,21 +304,53 @@ int model_update_modes(Model *model, double tau, double *y, bool *y_changed) {
         }
         if (mode == old) continue;
         changed++;
-        model->switches[i]++;
-        if (old == MODE_STUCK) {
-            model->time_stuck_done[i] += t - model->stuck_since[i];
-        } else {
-            model->W_friction_done[i] += friction(model, i, 0.0) * (y[IX(i)] - model->slide_x0[i]);
-        }
-        if (mode == MODE_STUCK) model->stuck_since[i] = t;
-        else model->slide_x0[i] = y[IX(i)];
+        record_switch(model, i, mode, t, y);
         if (v != 0.0) {
             y[IV(i)] = 0.0;
             *y_changed = true;
         }
-        model->mode[i] = mode;
     }
     return changed;
+}
+
+bool model_apply_input_jumps(Model *model, double t, double *y) {
+    const Parameters *p = &model->p;
+    const double Mt = p->M + p->m;
+    bool changed = false;
+    Drive d;
+    double F[N_MODULES];
+    model_set_time_base(model, t);
+    drive_at(model, 0.0, y, &d);
+    for (int i = 0; i < N_MODULES; i++) {
+        double jump = model_delta_omega(model, i, t) - model->delta_omega_applied[i];
+        model->delta_omega_applied[i] += jump;
+        if (jump == 0.0) continue;
+        double u0 = p->b * (d.w[i] - jump) * d.co[i], u1 = xi_dot(p, &d, i); /* xi_dot before, after */
+        double v0 = y[IV(i)], v1 = v0 - p->m * (u1 - u0) / Mt;              /* momentum kept */
+        double ke0 = 0.5 * p->M * v0 * v0 + 0.5 * p->m * (v0 + u0) * (v0 + u0);
+        double ke1 = 0.5 * p->M * v1 * v1 + 0.5 * p->m * (v1 + u1) * (v1 + u1);
+        y[IV(i)] = v1;
+        y[IW] += ke1 - ke0;
+        changed = true;
+        model_forces(model, 0.0, y, F);
+        int mode = v1 > 0 ? MODE_FORWARD : v1 < 0 ? MODE_BACKWARD : rest_mode(p, F[i]);
+        if (mode != model->mode[i]) record_switch(model, i, mode, t, y);
+    }
+    return changed;
+}
+
+void model_hold_inputs(Model *model, double t) {
+    for (int i = 0; i < N_MODULES; i++) {
+        if (model->dF_ext[i] != 0.0 || model->ddelta_omega[i] != 0.0) {
+            /* the solver has integrated past t with these slopes: it restarts at t */
+            model->inputs_changed = true;
+            model->F_ext[i] = model_F_ext(model, i, t);
+            model->delta_omega[i] = model_delta_omega(model, i, t);
+            model->delta_omega_applied[i] = model->delta_omega[i];
+            model->dF_ext[i] = model->ddelta_omega[i] = 0.0;
+        }
+    }
+    model->u_t0 = t;
 }
 
 void model_outputs(const Model *model_in, Outputs *out) {
@@ -252,25 +359,26 @@ void model_outputs(const Model *model_in, Outputs *out) {
     Model *model = &copy;
     const Parameters *p = &model->p;
     const double *y = model->y;
-    double s[N_MODULES], co[N_MODULES];
+    Drive d;
     model_set_time_base(model, model->time);
-    excitation_phases(model, 0.0, s, co);
+    drive_at(model, 0.0, y, &d);
     spring_forces(p, y, out->F_spring);
     double dy[N_STATES];
     model_derivatives(model, 0.0, y, dy);
-    double drive = p->m * p->b * p->omega * p->omega;
     out->X = out->V = out->W_friction = 0.0;
     for (int i = 0; i < N_MODULES; i++) {
-        out->F[i] = out->F_spring[i] + drive * s[i];
+        out->F[i] = out->F_spring[i] + drive_force(p, &d, i);
+        out->F[i] += d.F_ext[i];
         out->R[i] = friction(model, i, out->F[i]);
-        out->xi[i] = p->b * s[i];
+        out->xi[i] = p->b * d.s[i];
         out->dx[i] = dy[IX(i)];
         out->dv[i] = dy[IV(i)];
+        out->theta[i] = model->absolute_phase ? y[ITH(i)] : p->omega * model->time + p->phi0[i] + y[ITH(i)];
+        out->dtheta[i] = d.w[i];
         out->time_stuck[i] = model->time_stuck_done[i]
             + (model->mode[i] == MODE_STUCK ? model->time - model->stuck_since[i] : 0.0);
         out->P_friction[i] = out->R[i] * y[IV(i)];
-        double xi_dot = p->b * p->omega * co[i], xi_ddot = -p->b * p->omega * p->omega * s[i];
-        out->P_actuator[i] = p->m * (dy[IV(i)] + xi_ddot) * xi_dot;
+        out->P_actuator[i] = p->m * (dy[IV(i)] + xi_ddot(p, &d, i)) * xi_dot(p, &d, i);
         double W = model->W_friction_done[i];
         if (model->mode[i] != MODE_STUCK) W += out->R[i] * (y[IX(i)] - model->slide_x0[i]);
         out->W_friction += W;
@@ -279,6 +387,7 @@ void model_outputs(const Model *model_in, Outputs *out) {
         if (i + 1 < N_MODULES) out->eta[i] = y[IX(i + 1)] - y[IX(i)];
     }
     out->dW_actuator = dy[IW];
+    out->dW_external = dy[IWE];
 }
 
 /* ---- variables by value reference ---------------------------------------- */
@@ -287,6 +396,7 @@ static const char *const module_field_names[] = {
     [MF_x] = "x", [MF_v] = "v", [MF_mode] = "mode", [MF_R] = "R", [MF_F] = "F", [MF_xi] = "xi",
     [MF_time_stuck] = "time_stuck", [MF_switches] = "switches", [MF_P_friction] = "P_friction",
     [MF_P_actuator] = "P_actuator", [MF_F_spring] = "F_spring", [MF_der_x] = "der_x", [MF_der_v] = "der_v",
+    [MF_theta] = "theta", [MF_der_theta] = "der_theta",
 };
 #define N_MODULE_FIELDS (sizeof module_field_names / sizeof module_field_names[0])
 
@@ -306,6 +416,7 @@ static double *settable(Model *model, unsigned vr, const char **name) {
     case VR_tolerance: *name = "tolerance"; return &p->tolerance;
     case VR_v_eps: *name = "v_eps"; return &p->v_eps;
     case VR_W_actuator: *name = "W_actuator"; return &model->y[IW];
+    case VR_W_external: *name = "W_external"; return &model->y[IWE];
     default: break;
     }
     *name = NULL;
@@ -321,7 +432,8 @@ bool model_variable_name(unsigned vr, char *buf, size_t len) {
         {VR_M, "M"}, {VR_m, "m"}, {VR_c, "c"}, {VR_b, "b"}, {VR_omega, "omega"}, {VR_f_plus, "f_plus"},
         {VR_f_minus, "f_minus"}, {VR_g, "g"}, {VR_tolerance, "tolerance"}, {VR_v_eps, "v_eps"}, {VR_N, "N"},
         {VR_X, "X"}, {VR_V, "V"}, {VR_W_friction, "W_friction"}, {VR_W_actuator, "W_actuator"},
-        {VR_der_W_actuator, "der(W_actuator)"},
+        {VR_der_W_actuator, "der(W_actuator)"}, {VR_W_external, "W_external"},
+        {VR_der_W_external, "der(W_external)"},
     };
     for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++)
         if (scalars[k].vr == vr) {
@@ -336,9 +448,18 @@ bool model_variable_name(unsigned vr, char *buf, size_t len) {
         snprintf(buf, len, "eta[%u]", vr - VR_ETA_BASE);
         return true;
     }
+    if (vr > VR_F_EXT_BASE && vr <= VR_F_EXT_BASE + N_MODULES) {
+        snprintf(buf, len, "F_ext[%u]", vr - VR_F_EXT_BASE);
+        return true;
+    }
+    if (vr > VR_DELTA_OMEGA_BASE && vr <= VR_DELTA_OMEGA_BASE + N_MODULES) {
+        snprintf(buf, len, "delta_omega[%u]", vr - VR_DELTA_OMEGA_BASE);
+        return true;
+    }
     unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
     if (i >= 1 && i <= N_MODULES && f >= 1 && f < N_MODULE_FIELDS && module_field_names[f]) {
-        if (f == MF_der_x || f == MF_der_v) snprintf(buf, len, "der(module[%u].%s)", i, f == MF_der_x ? "x" : "v");
+        if (f == MF_der_x || f == MF_der_v || f == MF_der_theta)
+            snprintf(buf, len, "der(module[%u].%s)", i, f == MF_der_x ? "x" : f == MF_der_v ? "v" : "theta");
         else snprintf(buf, len, "module[%u].%s", i, module_field_names[f]);
         return true;
     }
@@ -357,7 +478,16 @@ VarStatus model_get_real(const Model *model, const Outputs *o, unsigned vr, doub
     case VR_V: *value = o->V; return VAR_OK;
     case VR_W_friction: *value = o->W_friction; return VAR_OK;
     case VR_der_W_actuator: *value = o->dW_actuator; return VAR_OK;
+    case VR_der_W_external: *value = o->dW_external; return VAR_OK;
     default: break;
+    }
+    if (vr > VR_F_EXT_BASE && vr <= VR_F_EXT_BASE + N_MODULES) {
+        *value = model_F_ext(model, (int)(vr - VR_F_EXT_BASE - 1), model->time);
+        return VAR_OK;
+    }
+    if (vr > VR_DELTA_OMEGA_BASE && vr <= VR_DELTA_OMEGA_BASE + N_MODULES) {
+        *value = model_delta_omega(model, (int)(vr - VR_DELTA_OMEGA_BASE - 1), model->time);
+        return VAR_OK;
     }
     if (vr > VR_ETA_BASE && vr < VR_ETA_BASE + N_MODULES) {
         *value = o->eta[vr - VR_ETA_BASE - 1];
@@ -376,6 +506,8 @@ VarStatus model_get_real(const Model *model, const Outputs *o, unsigned vr, doub
     case MF_F_spring: *value = o->F_spring[i]; return VAR_OK;
     case MF_der_x: *value = o->dx[i]; return VAR_OK;
     case MF_der_v: *value = o->dv[i]; return VAR_OK;
+    case MF_theta: *value = o->theta[i]; return VAR_OK;
+    case MF_der_theta: *value = o->dtheta[i]; return VAR_OK;
     default: return VAR_UNKNOWN;
     }
 }
@@ -389,9 +521,41 @@ VarStatus model_get_integer(const Model *model, unsigned vr, int *value) {
     return VAR_OK;
 }
 
-VarStatus model_set_real(Model *model, unsigned vr, double value, bool initialized, char *msg, size_t len) {
+/* Address of input vr (value and derivative), or NULL. */
+static double *input(Model *model, unsigned vr, double **derivative, int *module) {
+    if (vr > VR_F_EXT_BASE && vr <= VR_F_EXT_BASE + N_MODULES) {
+        *module = (int)(vr - VR_F_EXT_BASE - 1);
+        *derivative = &model->dF_ext[*module];
+        return &model->F_ext[*module];
+    }
+    if (vr > VR_DELTA_OMEGA_BASE && vr <= VR_DELTA_OMEGA_BASE + N_MODULES) {
+        *module = (int)(vr - VR_DELTA_OMEGA_BASE - 1);
+        *derivative = &model->ddelta_omega[*module];
+        return &model->delta_omega[*module];
+    }
+    return NULL;
+}
+
+VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase, char *msg, size_t len) {
     const char *fixed;
     char name[48];
+    double *derivative;
+    int i;
+    double *in = input(model, vr, &derivative, &i);
+    if (in) {
+        model_variable_name(vr, name, sizeof name);
+        if (!isfinite(value)) {
+            snprintf(msg, len, "invalid value %g for input %s: must be finite", value, name);
+            return VAR_INVALID;
+        }
+        /* the value holds from now on; a slope given earlier ends here */
+        double now = in == &model->F_ext[i] ? model_F_ext(model, i, model->time) : model_delta_omega(model, i, model->time);
+        if (value != now) model->inputs_changed = true;
+        *in = value;
+        /* only at an event or a communication point does a drive change jump */
+        if (in == &model->delta_omega[i] && phase != SET_AT_EVENT) model->delta_omega_applied[i] = value;
+        return VAR_OK;
+    }
     double *addr = settable(model, vr, &fixed);
     if (!addr) {
         double dummy;
@@ -399,11 +563,11 @@ VarStatus model_set_real(Model *model, unsigned vr, double value, bool initializ
         if (!model_variable_name(vr, name, sizeof name)) return VAR_UNKNOWN;
         memset(&o, 0, sizeof o);
         if (model_get_real(model, &o, vr, &dummy) != VAR_OK) return VAR_UNKNOWN; /* not a Real */
-        snprintf(msg, len, "%s is an output: it cannot be set", name);
+        snprintf(msg, len, "%s is not settable: it is computed by the FMU", name);
         return VAR_NOT_SETTABLE;
     }
     model_variable_name(vr, name, sizeof name);
-    if (initialized) {
+    if (phase != SET_BEFORE_INIT) {
         snprintf(msg, len, "%s can only be set before initialization", name);
         return VAR_NOT_SETTABLE;
     }
@@ -418,6 +582,30 @@ VarStatus model_set_real(Model *model, unsigned vr, double value, bool initializ
         return VAR_INVALID;
     }
     if (vr == VR_tolerance) model->p.tolerance_set = true;
+    return VAR_OK;
+}
+
+VarStatus model_set_input_derivative(Model *model, unsigned vr, int order, double value, char *msg, size_t len) {
+    char name[48];
+    double *derivative;
+    int i;
+    if (!input(model, vr, &derivative, &i)) {
+        if (!model_variable_name(vr, name, sizeof name)) return VAR_UNKNOWN;
+        snprintf(msg, len, "%s is not an input", name);
+        return VAR_NOT_SETTABLE;
+    }
+    model_variable_name(vr, name, sizeof name);
+    if (order != 1) {
+        snprintf(msg, len, "derivative of order %d for %s: this FMU interpolates inputs linearly (order 1)", order, name);
+        return VAR_INVALID;
+    }
+    if (!isfinite(value)) {
+        snprintf(msg, len, "invalid derivative %g for input %s: must be finite", value, name);
+        return VAR_INVALID;
+    }
+    /* the slope starts at the communication point (u_t0 is the FMU's time there) */
+    *derivative = value;
+    model->inputs_changed = true;
     return VAR_OK;
 }
 

@@ -23,6 +23,21 @@
  * signs at step ends then stops at every extremum, so between two events each
  * indicator is monotone and a brief crossing cannot hide inside a step.  The
  * co-simulation solver finds those extrema itself. */
+/* The first N_MECHANICAL_STATES states (x, v, W_actuator) are those of the
+ * paper's model; the rest (drive phases, W_external) are driven by the inputs
+ * only and stay exactly 0 while the inputs are 0 (the solver measures their
+ * error separately, so that zero inputs leave its step sequence unchanged).
+ *
+ * In co-simulation y[ITH(i)] holds the drive phase's advance over the nominal
+ * drive, theta_i - omega t - phi0_i: exactly 0 without inputs, and the phase
+ * itself stays reduced modulo 2 pi at the time base.  In Model Exchange the
+ * importer integrates the FMU's state module[i].theta, theta_i itself
+ * (Model.absolute_phase). */
+#define N_MECHANICAL_STATES (2 * N_MODULES + 1)
+#if IW != N_MECHANICAL_STATES - 1 || ITH(0) != N_MECHANICAL_STATES
+#error "state order: x, v, W_actuator first, then the input-driven states"
+#endif
+
 typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
 
 typedef struct {
@@ -54,6 +69,18 @@ typedef struct {
     double time_stuck_done[N_MODULES]; /* stuck time of finished phases      */
     double slide_x0[N_MODULES];        /* position where the current slide began */
     double W_friction_done[N_MODULES]; /* dissipation of finished slides     */
+
+    /* Inputs (SPEC section 8): values at time u_t0 and first derivatives, so
+     * u(t) = u + du (t - u_t0); du is nonzero only where a co-simulation master
+     * gave input derivatives for the current step. */
+    double F_ext[N_MODULES], delta_omega[N_MODULES];
+    double dF_ext[N_MODULES], ddelta_omega[N_MODULES];
+    double u_t0;
+    /* delta_omega the velocities currently belong to: where the input differs
+     * at a communication point (or an event), its jump is applied first. */
+    double delta_omega_applied[N_MODULES];
+    bool inputs_changed; /* since the solver last started: it must restart */
+    bool absolute_phase; /* y[ITH(i)] is theta_i (Model Exchange), else its advance */
 } Model;
 
 /* Parameters of the paper's example (SPEC section 1, g = 10). */
@@ -85,6 +112,22 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
  * crossing and return would be invisible to a sign test at sample points. */
 void model_event_indicator_rates(const Model *model, double tau, const double *y, double *dz);
 
+/* Input values at absolute time t. */
+double model_delta_omega(const Model *model, int i, double t);
+double model_F_ext(const Model *model, int i, double t);
+
+/* A jump of delta_omega at absolute time t (SPEC section 8): xi stays, xi_dot
+ * jumps by b (delta omega) cos(theta), and module i's momentum
+ * (M+m) v + m xi_dot is kept, so v jumps by -m b (delta omega) cos(theta)/(M+m);
+ * W_actuator takes the jump of the kinetic energy (the drive's impulsive work).
+ * A stuck module that gets a velocity starts to slide; modes follow the new
+ * velocities.  Returns true when y changed. */
+bool model_apply_input_jumps(Model *model, double t, double *y);
+
+/* After a communication step that ended at t: the inputs are held at their
+ * (extrapolated) values there and input derivatives are cleared. */
+void model_hold_inputs(Model *model, double t);
+
 /* Start of a run: modes of modules at rest chosen from F_i(t0) by the rest rule. */
 void model_initialize(Model *model, double t0);
 
@@ -104,9 +147,9 @@ int model_update_modes(Model *model, double tau, double *y, bool *y_changed);
 /* Outputs computed from the visible state (model->time, model->y). */
 typedef struct {
     double R[N_MODULES], F[N_MODULES], F_spring[N_MODULES], xi[N_MODULES];
-    double dx[N_MODULES], dv[N_MODULES];
+    double dx[N_MODULES], dv[N_MODULES], theta[N_MODULES], dtheta[N_MODULES];
     double time_stuck[N_MODULES], P_friction[N_MODULES], P_actuator[N_MODULES];
-    double X, V, eta[N_MODULES], W_friction, dW_actuator;
+    double X, V, eta[N_MODULES], W_friction, dW_actuator, dW_external;
 } Outputs;
 
 void model_outputs(const Model *model, Outputs *out);
@@ -127,10 +170,18 @@ bool model_variable_name(unsigned vr, char *buf, size_t len);
 VarStatus model_get_real(const Model *model, const Outputs *out, unsigned vr, double *value);
 VarStatus model_get_integer(const Model *model, unsigned vr, int *value);
 
-/* Set Real variable vr.  Before initialization (initialized = false) the
- * parameters and the start values of the states; afterwards nothing else.
- * A refused value leaves the model unchanged and explains itself in msg. */
-VarStatus model_set_real(Model *model, unsigned vr, double value, bool initialized, char *msg, size_t len);
+/* When a Real is set: before initialization (parameters, start values and
+ * inputs), at an event or communication point (inputs: a jump of delta_omega
+ * is applied there), or in continuous time (ME: inputs follow without jumps). */
+typedef enum { SET_BEFORE_INIT, SET_AT_EVENT, SET_CONTINUOUS } SetPhase;
+
+/* Set Real variable vr.  Parameters and start values only before
+ * initialization, inputs always.  A refused value leaves the model unchanged
+ * and explains itself in msg. */
+VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase, char *msg, size_t len);
+
+/* First time derivative of an input for the next communication step (order 1 only). */
+VarStatus model_set_input_derivative(Model *model, unsigned vr, int order, double value, char *msg, size_t len);
 
 /* The experiment's tolerance, unless the parameter was set explicitly. */
 bool model_setup_tolerance(Model *model, double tolerance, char *msg, size_t len);

@@ -31,18 +31,43 @@ static const double
     d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
     d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
 
-void solver_start(Solver *s, Model *model, double t0) {
+/* Keep steps below an eighth of the fastest period, so that each quarter
+ * step that find_event examines holds at most one extremum of an indicator;
+ * the drives run at omega + delta_omega, at both ends of the coming step. */
+static double max_step(const Model *model, double t_end) {
     const Parameters *p = &model->p;
+    double w = 2.0 * sqrt(p->c / (p->M + p->m));
+    if (fabs(p->omega) > w) w = fabs(p->omega);
+    for (int i = 0; i < N_MODULES; i++) {
+        double w0 = fabs(p->omega + model_delta_omega(model, i, model->time));
+        double w1 = fabs(p->omega + model_delta_omega(model, i, t_end));
+        if (w0 > w) w = w0;
+        if (w1 > w) w = w1;
+    }
+    return TWO_PI / w / 8.0;
+}
+
+void solver_start(Solver *s, Model *model, double t0) {
     memset(s, 0, sizeof *s);
     s->t = t0;
     memcpy(s->y, model->y, sizeof s->y);
-    /* Keep steps below an eighth of the fastest period, so that each quarter
-     * step that find_event examines holds at most one extremum of an indicator. */
-    double w = 2.0 * sqrt(p->c / (p->M + p->m));
-    if (fabs(p->omega) > w) w = fabs(p->omega);
-    s->h_max = TWO_PI / w / 8.0;
+    s->h_max = max_step(model, t0);
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
+}
+
+/* New inputs at the communication point model->time: the trajectory the
+ * solver may already hold beyond it is void.  Restart there, from the state
+ * served at that point, after the jumps a changed drive frequency causes. */
+static void restart(Solver *s, Model *model) {
+    memcpy(s->y, model->y, sizeof s->y);
+    model_apply_input_jumps(model, model->time, s->y);
+    memcpy(model->y, s->y, sizeof s->y);
+    s->t = s->t_prev = model->time;
+    s->k1_valid = false;
+    s->dense_valid = false;
+    s->event_pending = false;
+    model->inputs_changed = false;
 }
 
 static void dense(const Solver *s, double theta, double *y) {
@@ -190,13 +215,18 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
         model_derivatives(model, h, y1, k7);
 
-        double err = 0.0;
+        /* RMS error of the mechanical states and, separately, of the
+         * input-driven ones (exactly 0 while the inputs are 0); the larger counts */
+        double err = 0.0, err_in = 0.0;
         for (i = 0; i < N_STATES; i++) {
             double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
             double sc = atol + rtol * fmax(fabs(y[i]), fabs(y1[i]));
-            err += (e / sc) * (e / sc);
+            if (i < N_MECHANICAL_STATES) err += (e / sc) * (e / sc);
+            else err_in += (e / sc) * (e / sc);
         }
-        err = sqrt(err / N_STATES);
+        err = sqrt(err / N_MECHANICAL_STATES);
+        err_in = sqrt(err_in / (N_STATES - N_MECHANICAL_STATES));
+        if (!(err_in <= err)) err = err_in; /* NaN propagates */
         if (!isfinite(err)) {
             snprintf(msg, len, "non-finite state at t = %.17g", s->t);
             return false;
@@ -239,6 +269,8 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
 }
 
 bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+    if (model->inputs_changed) restart(s, model);
+    s->h_max = max_step(model, t_end);
     for (;;) {
         if (s->t > t_end) break;
         if (s->event_pending && !handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
@@ -255,5 +287,6 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
     }
     model->time = t_end;
+    model_hold_inputs(model, t_end);
     return true;
 }
