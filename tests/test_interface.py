@@ -15,9 +15,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_build"))
 import model_description  # noqa: E402
 
 # In the Modelica source but not the FMU: per-module copies of the system's
-# parameters (bound to them), the friction limits derived from them, and the
+# parameters and inputs (bound to them), the friction limits derived from them, and the
 # internal mass's velocity and acceleration (closed-form functions of time).
-MODELICA_ONLY_FIELDS = {"M", "m", "b", "omega", "phi0", "f_plus", "f_minus", "g",
+MODELICA_ONLY_FIELDS = {"M", "m", "b", "omega", "phi0", "f_plus", "f_minus", "g", "F_ext", "delta_omega",
                         "F_plus_force", "F_minus_force", "xi_dot", "xi_ddot"}
 
 

@@ -113,9 +113,10 @@ def test_compiles_balanced(model):
     compiled = vm.compile_model(model)
     s = compiled.structure()
     assert s.is_balanced
-    assert s.n_states == 11  # x, v, time_stuck per module, W_friction, W_actuator
+    assert s.n_states == 15  # x, v, theta, time_stuck per module, W_friction, W_actuator, W_external
     assert sorted(compiled.states.names) == sorted(
-        [f"module[{i}].{n}" for i in (1, 2, 3) for n in ("x", "v", "time_stuck")] + ["W_friction", "W_actuator"])
+        [f"module[{i}].{n}" for i in (1, 2, 3) for n in ("x", "v", "theta", "time_stuck")]
+        + ["W_friction", "W_actuator", "W_external"])
 
 
 def test_package_has_no_msl_dependency():
@@ -133,6 +134,7 @@ MODULE_VARS = {  # name -> (unit, type)
     "M": ("kg", "Real"), "m": ("kg", "Real"), "b": ("m", "Real"), "omega": ("rad/s", "Real"),
     "phi0": ("rad", "Real"), "f_plus": ("1", "Real"), "f_minus": ("1", "Real"), "g": ("m/s2", "Real"),
     "F_plus_force": ("N", "Real"), "F_minus_force": ("N", "Real"),
+    "theta": ("rad", "Real"), "F_ext": ("N", "Real"), "delta_omega": ("rad/s", "Real"),
 }
 TOP_PARAMETERS = {  # name -> (unit, default)
     "N": (None, 3), "M": ("kg", 1.0), "m": ("kg", 0.3), "c": ("N/m", 130.0), "b": ("m", 1.0),
@@ -140,14 +142,18 @@ TOP_PARAMETERS = {  # name -> (unit, default)
     "f_plus": ("1", 0.1), "f_minus": ("1", 0.4), "g": ("m/s2", 10.0), "tolerance": ("1", 1e-8),
     "v_eps": ("m/s", 1e-10),
 }
-OUTPUTS = {"X": "m", "V": "m/s", "eta[1]": "m", "eta[2]": "m", "W_friction": "J", "W_actuator": "J"}
+OUTPUTS = {"X": "m", "V": "m/s", "eta[1]": "m", "eta[2]": "m", "W_friction": "J", "W_actuator": "J",
+           "W_external": "J"}
+INPUTS = {f"{n}[{i}]": unit for n, unit in (("F_ext", "N"), ("delta_omega", "rad/s")) for i in (1, 2, 3)}
 
 
 def test_flattened_variables():
     fv = vm.flattened_variables(SYSTEM)
-    expected = set(TOP_PARAMETERS) | set(OUTPUTS) | {
+    expected = set(TOP_PARAMETERS) | set(OUTPUTS) | set(INPUTS) | {
         f"module[{i}].{n}" for i in (1, 2, 3) for n in MODULE_VARS}
     assert set(fv) == expected
+    for name, unit in INPUTS.items():
+        assert fv[name]["unit"] == unit and fv[name]["causality"] == "input" and fv[name]["start"] == 0.0, name
     for name, var in fv.items():
         assert var["description"], f"{name} has no description"
     for name, (unit, default) in TOP_PARAMETERS.items():

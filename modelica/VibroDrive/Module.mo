@@ -16,9 +16,12 @@ model Module "One module: a body with a prescribed internal mass and non-symmetr
   // Set by the enclosing system (an equation there, not a connector), so that a
   // chain of modules is plain equations on arrays of components.
   SI.Force F_spring "resultant of the spring forces of the neighbouring bodies on this body";
+  SI.Force F_ext "external force on the body";
+  SI.AngularVelocity delta_omega "offset of the drive frequency: the drive runs at omega + delta_omega";
 
   SI.Length x(start = 0, fixed = true) "absolute position of the body";
   SI.Velocity v(start = 0, fixed = true) "velocity of the body";
+  SI.Angle theta(start = phi0, fixed = true) "phase of the drive, xi = b*sin(theta)";
   Integer mode(start = 0) "friction mode: -1 sliding backward, 0 stuck, +1 sliding forward";
   SI.Force R "friction force on the body";
   SI.Force F "resultant of all forces on the module except friction";
@@ -44,11 +47,18 @@ initial equation
   switches = 0;
 
 equation
-  xi = b*sin(omega*time + phi0);
-  xi_dot = b*omega*cos(omega*time + phi0);
-  xi_ddot = -b*omega^2*sin(omega*time + phi0);
-  // Inertia force of the internal mass, -m*xi_ddot = m*b*omega^2*sin(omega*t + phi0).
-  F = -m*xi_ddot + F_spring;
+  // The drive phase is a state, so that a change of the drive frequency moves
+  // the internal mass continuously (SPEC section 8); with delta_omega = 0,
+  // theta = omega*time + phi0.
+  der(theta) = omega + delta_omega;
+  xi = b*sin(theta);
+  xi_dot = b*(omega + delta_omega)*cos(theta);
+  // delta_omega is taken as piecewise constant here (its rate is not known to
+  // the model); the FMU adds m*b*der(delta_omega)*cos(theta) where a
+  // co-simulation master gives the input's derivative.
+  xi_ddot = -b*(omega + delta_omega)^2*sin(theta);
+  // Inertia force of the internal mass, -m*xi_ddot = m*b*omega^2*sin(theta).
+  F = -m*xi_ddot + F_spring + F_ext;
 
   der(x) = v;
   (M + m)*der(v) = F - R;
@@ -72,9 +82,11 @@ equation
 
   annotation (Documentation(info = "<html>
 <p>A rigid body of mass <code>M</code> carrying an internal mass <code>m</code> whose position
-relative to the body is prescribed, <code>xi = b*sin(omega*time + phi0)</code>. With
+relative to the body is prescribed, <code>xi = b*sin(theta)</code>, with the drive phase
+<code>der(theta) = omega + delta_omega</code>, <code>theta(0) = phi0</code>. With
 <code>F</code> the resultant of all forces except friction (the internal mass's inertia force
-plus <code>F_spring</code>), <code>(M+m)*der(v) = F - R</code>.</p>
+plus <code>F_spring</code> and the external force <code>F_ext</code>),
+<code>(M+m)*der(v) = F - R</code>.</p>
 <p>Friction is non-symmetric Coulomb friction with an exact stick/slip automaton
 (<code>mode</code>):</p>
 <ul>

@@ -25,11 +25,15 @@ model ThreeModuleSystem "Chain of N (default 3) vibration-driven modules joined 
     each g = g,
     phi0 = phi0) "the modules, numbered along the chain";
 
+  input SI.Force F_ext[N](each start = 0) "external force on each body (a load, a tether, a slope)";
+  input SI.AngularVelocity delta_omega[N](each start = 0) "offset of each module's drive frequency: module i is driven at omega + delta_omega[i]";
+
   output SI.Length X "position of the centre of mass of the bodies";
   output SI.Velocity V "velocity of the centre of mass of the bodies";
   output SI.Length eta[N - 1] "spring elongation, eta[j] = module[j+1].x - module[j].x";
   output SI.Energy W_friction(start = 0, fixed = true) "cumulative friction dissipation";
   output SI.Energy W_actuator(start = 0, fixed = true) "cumulative actuator work";
+  output SI.Energy W_external(start = 0, fixed = true) "cumulative work of the external forces F_ext";
 
 equation
   // End modules are written separately rather than with an if-expression over i:
@@ -41,6 +45,11 @@ equation
   end for;
   module[N].F_spring = -c*(module[N].x - module[N - 1].x);
 
+  for i in 1:N loop
+    module[i].F_ext = F_ext[i];
+    module[i].delta_omega = delta_omega[i];
+  end for;
+
   for j in 1:N - 1 loop
     eta[j] = module[j + 1].x - module[j].x;
   end for;
@@ -49,6 +58,7 @@ equation
   V = sum(module[i].v for i in 1:N)/N;
   der(W_friction) = sum(module[i].P_friction for i in 1:N);
   der(W_actuator) = sum(module[i].P_actuator for i in 1:N);
+  der(W_external) = sum(F_ext[i]*module[i].v for i in 1:N);
 
   annotation (Documentation(info = "<html>
 <p>N identical modules (<code>VibroDrive.Module</code>) on a line, neighbouring bodies joined
@@ -64,6 +74,12 @@ Omega = 1.1. Dimensionless time is t* = t*sqrt(c/(M+m)) = 10 t.</p>
 <p>Outputs: centre of mass <code>X</code>, its velocity <code>V</code>, spring elongations
 <code>eta</code>, and the energy accumulators <code>W_friction</code> and <code>W_actuator</code>
 (their difference is the change of kinetic plus spring energy).</p>
+<p>Inputs for coupling (both start at 0): an external force <code>F_ext[i]</code> on body i,
+which enters the resultant F and so the stick test, and a drive-frequency offset
+<code>delta_omega[i]</code>: module i's drive phase obeys
+<code>der(theta) = omega + delta_omega[i]</code>, so running one drive faster for a while
+shifts its phase (the gait). <code>W_external</code> is the work of the external forces:
+<code>W_actuator + W_external - W_friction</code> is the change of kinetic plus spring energy.</p>
 <p><code>tolerance</code> and <code>v_eps</code> configure the hand-written FMU and have no
 effect in a Modelica tool.</p>
 </html>"));

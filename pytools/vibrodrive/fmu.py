@@ -111,6 +111,17 @@ class FMUDriver:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
 
+    def set_inputs(self, values: dict[str, float], derivatives: dict[str, float] | None = None) -> None:
+        """Set inputs (F_ext[i], delta_omega[i]) for the coming communication steps;
+        with `derivatives` (first order) they ramp linearly over the next step."""
+        names = list(values)
+        self._call("fmi2SetReal (inputs)", self._fmu.setReal, [self.vr[n] for n in names],
+                   [float(values[n]) for n in names])
+        if derivatives:
+            names = list(derivatives)
+            self._call("fmi2SetRealInputDerivatives", self._fmu.setRealInputDerivatives,
+                       [self.vr[n] for n in names], [1] * len(names), [float(derivatives[n]) for n in names])
+
     def save_state(self) -> bytes:
         """The instance's complete state, serialized (fmi2GetFMUstate + fmi2SerializeFMUstate)."""
         state = self._call("fmi2GetFMUstate", self._fmu.getFMUstate)

@@ -91,6 +91,8 @@ def _session(root: str):
 
 def _format_value(value: Any) -> str:
     """A Python value as a Modelica literal (numbers, booleans, sequences)."""
+    if isinstance(value, _Expr):
+        return str(value)
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -255,8 +257,29 @@ def _element_names(name: str, dims: Sequence[int]) -> list[tuple[str, tuple[int,
 
 def _pick(value: Any, idx: tuple[int, ...]) -> Any:
     for i in idx:
+        if not isinstance(value, list):  # `each start = ...`: one value for every element
+            return value
         value = value[i]
     return value
+
+
+class _Expr(str):
+    """A Modelica expression written into a modifier as it is."""
+
+
+def _held_inputs(model: str, parameters: Mapping[str, Any]) -> dict[str, Any]:
+    """parameters plus a binding for every top-level input they leave open:
+    held at its start value, as an FMU holds an input nobody sets (rumoca
+    cannot simulate an unbound input). Arrays of inputs are of size N."""
+    out = dict(parameters)
+    for name, var in flattened_variables(model).items():
+        base = name.split("[", 1)[0]
+        if var["causality"] != "input" or "." in name or base in out \
+                or any(k.startswith(base + "[") for k in out):
+            continue
+        start = 0.0 if var["start"] is None else float(var["start"])
+        out[base] = _Expr(f"fill({start!r}, N)") if "[" in name else start
+    return out
 
 
 @lru_cache(maxsize=16)
@@ -376,7 +399,7 @@ def simulate(
     the ``parameters`` used. ``atol`` defaults to ``rtol * 1e-2``.
     """
     rumoca = _rumoca()
-    compiled = compile_model(model, parameters)
+    compiled = compile_model(model, _held_inputs(model, parameters or {}))
     config = rumoca.SimConfig(solver=solver, rtol=rtol, atol=rtol * 1e-2 if atol is None else atol,
                               dt=output_interval, max_wall_seconds=max_wall_seconds)
     t0 = _time.perf_counter()
