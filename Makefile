@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
+FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
 .PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench clean
@@ -11,7 +12,7 @@ help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
 	@echo "make reproduce        set up, then reproduce the paper's figures and numbers into results/"
 	@echo "make reproduce-quick  the same on coarser grids (about a minute)"
-	@echo "make fmu              build $(FMU)"
+	@echo "make fmu              build $(FMU) and $(FMU3)"
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"

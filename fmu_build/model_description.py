@@ -20,7 +20,7 @@ SRC = Path(__file__).resolve().parent / "src"
 MODEL_NAME = "VibroDrive.ThreeModuleSystem"
 MODEL_IDENTIFIER = "VibroDrive_ThreeModuleSystem"
 SOURCE_FILES = ["model.c", "solver.c", "fmustate.c", "fmi2.c"]
-HEADER_FILES = ["config.h", "interface.h", "model.h", "solver.h", "fmustate.h"]
+HEADER_FILES = ["config.h", "interface.h", "model.h", "solver.h", "fmustate.h"]  # shared by FMI 2 and 3
 
 # value-reference layout (written into src/interface.h by c_header())
 VR_PHI0_BASE, VR_ETA_BASE, VR_MODULE_STRIDE = 1000, 2000, 10000
@@ -204,6 +204,9 @@ def _fmt(v) -> str:
 
 
 GUID_PLACEHOLDER = "{GUID}"
+# stepSize: a communication step for masters that need one (any step gives the
+# same trajectory: the solver keeps its own grid and locates every switch)
+DEFAULT_EXPERIMENT = '<DefaultExperiment startTime="0.0" stopTime="200.0" tolerance="1e-08" stepSize="0.01"/>'
 
 
 def guid_for(text: str) -> str:
@@ -252,7 +255,7 @@ def _model_description(n_modules: int, guid: str) -> str:
         lines.append(f'    <Unit name="{unit}"><BaseUnit {_attrs(**base)}/></Unit>' if base
                      else f'    <Unit name="{unit}"/>')
     lines += ["  </UnitDefinitions>",
-              '  <DefaultExperiment startTime="0.0" stopTime="200.0" tolerance="1e-08"/>',
+              f"  {DEFAULT_EXPERIMENT}",
               "  <ModelVariables>"]
     for k, v in enumerate(vs, start=1):
         lines.append(f"    <!-- {k} -->")
@@ -275,4 +278,102 @@ def _model_description(n_modules: int, guid: str) -> str:
                or (v.name in state_names(n_modules) and v.initial == "calculated")]
     lines += [f'      <Unknown index="{index[v.name]}"/>' for v in sorted(initial, key=lambda v: index[v.name])]
     lines += ["    </InitialUnknowns>", "  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+# ---- FMI 3.0 --------------------------------------------------------------
+
+SOURCE_FILES_FMI3 = ["model.c", "solver.c", "fmustate.c", "fmi3.c"]
+VR_TIME = 0  # FMI 3 only: the independent variable
+VR_EVENT_INDICATORS = 5000  # FMI 3 only: the Model Exchange indicators as one array variable
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32"}
+
+
+def _fmi3_variables(n_modules: int) -> list[tuple[Variable, list]]:
+    """variables() with the top-level indexed ones (phi0, eta, F_ext, delta_omega)
+    folded into FMI 3 arrays: (variable, start values or [] for a scalar)."""
+    out, arrays = [], {}
+    for v in variables(n_modules):
+        m = re.fullmatch(r"(\w+)\[(\d+)\]", v.name)
+        if not m:
+            out.append((v, []))
+            continue
+        base = m.group(1)
+        if base not in arrays:
+            first = int(m.group(2))
+            array = Variable(base, v.vr - first, v.description, v.type, v.causality, v.variability,
+                             v.initial, None, v.unit)
+            arrays[base] = (array, [])
+            out.append(arrays[base])
+        arrays[base][1].append(v.start)
+    return out
+
+
+def model_description3(n_modules: int) -> str:
+    """FMI 3.0 modelDescription.xml of an n-module chain, with its instantiation token."""
+    text = _model_description3(n_modules, GUID_PLACEHOLDER)
+    return text.replace(f'instantiationToken="{GUID_PLACEHOLDER}"', f'instantiationToken="{guid_for(text)}"', 1)
+
+
+def read_token(text: str) -> str:
+    match = re.search(r'instantiationToken="([^"]+)"', text)
+    if not match:
+        raise RuntimeError("FMI 3 modelDescription without an instantiationToken")
+    return match.group(1)
+
+
+def build_description3() -> str:
+    files = "".join(f'      <SourceFile name="{f}"/>\n' for f in SOURCE_FILES_FMI3)
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{MODEL_IDENTIFIER}">\n'
+            f'    <SourceFileSet language="C99">\n{files}    </SourceFileSet>\n'
+            "  </BuildConfiguration>\n</fmiBuildDescription>\n")
+
+
+def _model_description3(n_modules: int, token: str) -> str:
+    vs = _fmi3_variables(n_modules)
+    vr_of = {v.name: v.vr for v, _ in vs}
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        "<fmiModelDescription " + _attrs(
+            fmiVersion="3.0", modelName=MODEL_NAME, instantiationToken=token,
+            description=f"Fang and Xu (2012) vibration-driven chain of {n_modules} modules with "
+                        "non-symmetric Coulomb friction and exact stick-slip",
+            generationTool="VibroDrive fmu_build", variableNamingConvention="structured") + ">",
+        "  <ModelExchange " + _attrs(modelIdentifier=MODEL_IDENTIFIER, canGetAndSetFMUState="true",
+                                     canSerializeFMUState="true") + "/>",
+        "  <CoSimulation " + _attrs(modelIdentifier=MODEL_IDENTIFIER, canHandleVariableCommunicationStepSize="true",
+                                    canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="true",
+                                    mightReturnEarlyFromDoStep="true") + "/>",
+        "  <UnitDefinitions>",
+    ]
+    for unit, base in UNITS.items():
+        lines.append(f'    <Unit name="{unit}"><BaseUnit {_attrs(**base)}/></Unit>' if base
+                     else f'    <Unit name="{unit}"/>')
+    lines += ["  </UnitDefinitions>", f"  {DEFAULT_EXPERIMENT}", "  <ModelVariables>",
+              f'    <Float64 name="time" valueReference="{VR_TIME}" causality="independent" variability="continuous"'
+              ' description="simulation time" unit="s"/>']
+    for v, starts in vs:
+        t = FMI3_TYPES[v.type]
+        start = (" ".join(_fmt(s) for s in starts) if starts[0] is not None else None) if starts \
+            else (_fmt(v.start) if v.start is not None else None)
+        attrs = _attrs(name=v.name, valueReference=v.vr, description=v.description, causality=v.causality,
+                       variability=v.variability, initial=v.initial if v.variability != "constant" else None,
+                       unit=v.unit if v.type == "Real" else None, start=start,
+                       derivative=vr_of[v.derivative_of] if v.derivative_of else None)
+        lines.append(f"    <{t} {attrs}><Dimension start=\"{len(starts)}\"/></{t}>" if starts else f"    <{t} {attrs}/>")
+    nz = FMU_INDICATORS_PER_MODULE * n_modules
+    lines.append(f'    <Float64 name="event_indicators" valueReference="{VR_EVENT_INDICATORS}" '
+                 'description="switching indicators of the stick/slip automaton (Model Exchange)" '
+                 f'causality="local" variability="continuous"><Dimension start="{nz}"/></Float64>')
+    lines += ["  </ModelVariables>", "  <ModelStructure>"]
+    lines += [f'    <Output valueReference="{v.vr}"/>' for v, _ in vs if v.causality == "output"]
+    derivatives = {v.derivative_of: v for v, _ in vs if v.derivative_of}
+    lines += [f'    <ContinuousStateDerivative valueReference="{derivatives[s].vr}"/>' for s in state_names(n_modules)]
+    states = set(state_names(n_modules))
+    initial = [v for v, _ in vs if (v.causality == "output" and v.initial == "calculated") or v.derivative_of
+               or (v.name in states and v.initial == "calculated")]
+    lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in sorted(initial, key=lambda v: v.vr)]
+    lines += [f'    <EventIndicator valueReference="{VR_EVENT_INDICATORS}"/>']
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)

@@ -268,12 +268,24 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
     }
 }
 
-bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, bool *stopped, char *msg,
+                    size_t len) {
     if (model->inputs_changed) restart(s, model);
     s->h_max = max_step(model, t_end);
+    *stopped = false;
     for (;;) {
         if (s->t > t_end) break;
-        if (s->event_pending && !handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+        if (s->event_pending) {
+            if (stop_at_event) {
+                /* return early: the importer switches the modes in its event mode */
+                memcpy(model->y, s->y, sizeof s->y);
+                model->time = s->t;
+                model_hold_inputs(model, s->t);
+                *stopped = true;
+                return true;
+            }
+            if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+        }
         if (s->t >= t_end) break;
         if (!step(s, model, msg, len)) return false;
     }
@@ -288,5 +300,25 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
     }
     model->time = t_end;
     model_hold_inputs(model, t_end);
+    return true;
+}
+
+bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+    bool stopped;
+    return advance(s, model, t_end, false, &stopped, msg, len);
+}
+
+bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len) {
+    return advance(s, model, t_end, true, event, msg, len);
+}
+
+bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len) {
+    *y_changed = false;
+    if (!s->event_pending || s->t != model->time) return true;
+    double y0[N_STATES];
+    memcpy(y0, s->y, sizeof y0);
+    if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+    *y_changed = memcmp(y0, s->y, sizeof y0) != 0;
+    memcpy(model->y, s->y, sizeof s->y);
     return true;
 }

@@ -38,4 +38,12 @@ void solver_start(Solver *s, Model *model, double t0);
  * Returns false with a message on failure. */
 bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len);
 
+/* The same, but stopping at the first located mode switch before t_end: then
+ * *event is true and model->time/model->y are the switching instant and the
+ * state there, before the switch (FMI 3 early return). */
+bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len);
+
+/* Apply the switch an early return stopped at (FMI 3 event mode). */
+bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len);
+
 #endif
