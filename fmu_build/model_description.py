@@ -242,7 +242,7 @@ def _model_description(n_modules: int, guid: str) -> str:
             generationTool="VibroDrive fmu_build", variableNamingConvention="structured",
             numberOfEventIndicators=FMU_INDICATORS_PER_MODULE * n_modules) + ">",
         f'  <ModelExchange modelIdentifier="{MODEL_IDENTIFIER}" canNotUseMemoryManagementFunctions="true"'
-        ' canGetAndSetFMUstate="true" canSerializeFMUstate="true">',
+        ' canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true">',
         f"    <SourceFiles>\n{sources}    </SourceFiles>",
         "  </ModelExchange>",
         f'  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true"'
@@ -341,7 +341,7 @@ def _model_description3(n_modules: int, token: str) -> str:
                         "non-symmetric Coulomb friction and exact stick-slip",
             generationTool="VibroDrive fmu_build", variableNamingConvention="structured") + ">",
         "  <ModelExchange " + _attrs(modelIdentifier=MODEL_IDENTIFIER, canGetAndSetFMUState="true",
-                                     canSerializeFMUState="true") + "/>",
+                                     canSerializeFMUState="true", providesDirectionalDerivatives="true") + "/>",
         "  <CoSimulation " + _attrs(modelIdentifier=MODEL_IDENTIFIER, canHandleVariableCommunicationStepSize="true",
                                     canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="true",
                                     mightReturnEarlyFromDoStep="true") + "/>",

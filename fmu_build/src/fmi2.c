@@ -79,7 +79,7 @@ static const struct { const char *name; unsigned me, cs; } calls[N_FUNCTIONS] = 
     [F_SerializedFMUstateSize] = {"fmi2SerializedFMUstateSize", ALL, ALL},
     [F_SerializeFMUstate] = {"fmi2SerializeFMUstate", ALL, ALL},
     [F_DeSerializeFMUstate] = {"fmi2DeSerializeFMUstate", ALL, ALL},
-    [F_GetDirectionalDerivative] = {"fmi2GetDirectionalDerivative", ME_READ, CS_READ},
+    [F_GetDirectionalDerivative] = {"fmi2GetDirectionalDerivative", ME_READ, 0},
     [F_EnterEventMode] = {"fmi2EnterEventMode", S(EVENT) | S(CONTINUOUS), 0},
     [F_NewDiscreteStates] = {"fmi2NewDiscreteStates", S(EVENT), 0},
     [F_EnterContinuousTimeMode] = {"fmi2EnterContinuousTimeMode", S(EVENT), 0},
@@ -455,12 +455,31 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     return fmi2OK;
 }
 
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
-                                        fmi2Real dz[]) {
+/* Exact: of the state derivatives with respect to states and inputs (the
+ * model is linear in positions and velocities, sin/cos in the drive phases). */
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
     ENTER(F_GetDirectionalDerivative);
-    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
-    return fail(inst, fname, "not supported by this FMU");
+    NEED(vUnknown_ref, nUnknown);
+    NEED(dvUnknown, nUnknown);
+    NEED(vKnown_ref, nKnown);
+    NEED(dvKnown, nKnown);
+    double dy[N_STATES] = {0}, dF[N_MODULES] = {0}, dw[N_MODULES] = {0}, ddy[N_STATES];
+    for (size_t k = 0; k < nKnown; k++) {
+        bool is_w;
+        int j = model_state_index(vKnown_ref[k], false), m = model_input_index(vKnown_ref[k], &is_w);
+        if (j >= 0) dy[j] += dvKnown[k];
+        else if (m >= 0) (is_w ? dw : dF)[m] += dvKnown[k];
+        else return fail(inst, fname, "value reference %u is not a state or an input", vKnown_ref[k]);
+    }
+    model_derivatives_directional(&inst->core.model, dy, dF, dw, ddy);
+    for (size_t k = 0; k < nUnknown; k++) {
+        int j = model_state_index(vUnknown_ref[k], true);
+        if (j < 0) return fail(inst, fname, "value reference %u is not a state derivative", vUnknown_ref[k]);
+        dvUnknown[k] = ddy[j];
+    }
+    return fmi2OK;
 }
 
 /* ---- Model Exchange ----------------------------------------------------- */

@@ -76,7 +76,7 @@ static const struct { const char *name; unsigned me, cs; } calls[N_FUNCTIONS] = 
     [F_SerializedFMUStateSize] = {"fmi3SerializedFMUStateSize", ALL, ALL},
     [F_SerializeFMUState] = {"fmi3SerializeFMUState", ALL, ALL},
     [F_DeserializeFMUState] = {"fmi3DeserializeFMUState", ALL, ALL},
-    [F_GetDirectionalDerivative] = {"fmi3GetDirectionalDerivative", READ, READ},
+    [F_GetDirectionalDerivative] = {"fmi3GetDirectionalDerivative", READ, 0},
     [F_GetAdjointDerivative] = {"fmi3GetAdjointDerivative", 0, 0},
     [F_UpdateDiscreteStates] = {"fmi3UpdateDiscreteStates", S(EVENT), S(EVENT)},
     [F_EvaluateDiscreteStates] = {"fmi3EvaluateDiscreteStates", 0, 0},
@@ -556,13 +556,33 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte seriali
     return fmi3OK;
 }
 
+/* Exact, Model Exchange: the state derivatives with respect to states and
+ * inputs (knowns and unknowns are scalars here). */
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
                                         const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[],
                                         size_t nSeed, fmi3Float64 sensitivity[], size_t nSensitivity) {
     ENTER(F_GetDirectionalDerivative);
-    (void)unknowns; (void)nUnknowns; (void)knowns; (void)nKnowns; (void)seed; (void)nSeed; (void)sensitivity;
-    (void)nSensitivity;
-    return fail(inst, fname, "not supported by this FMU");
+    NEED(unknowns, nUnknowns);
+    NEED(knowns, nKnowns);
+    NEED(seed, nSeed);
+    NEED(sensitivity, nSensitivity);
+    NEED_COUNT(nSeed, nKnowns);
+    NEED_COUNT(nSensitivity, nUnknowns);
+    double dy[N_STATES] = {0}, dF[N_MODULES] = {0}, dw[N_MODULES] = {0}, ddy[N_STATES];
+    for (size_t k = 0; k < nKnowns; k++) {
+        bool is_w;
+        int j = model_state_index(knowns[k], false), m = model_input_index(knowns[k], &is_w);
+        if (j >= 0) dy[j] += seed[k];
+        else if (m >= 0) (is_w ? dw : dF)[m] += seed[k];
+        else return fail(inst, fname, "value reference %u is not a state or an input element", knowns[k]);
+    }
+    model_derivatives_directional(&inst->core.model, dy, dF, dw, ddy);
+    for (size_t k = 0; k < nUnknowns; k++) {
+        int j = model_state_index(unknowns[k], true);
+        if (j < 0) return fail(inst, fname, "value reference %u is not a state derivative", unknowns[k]);
+        sensitivity[k] = ddy[j];
+    }
+    return fmi3OK;
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,

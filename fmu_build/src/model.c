@@ -46,12 +46,19 @@ bool model_check_parameters(const Parameters *p, char *msg, size_t len) {
     /* m = 0 is a body without drive: legal, if dull. */
     if (!(p->m >= 0)) return bad(msg, len, "m", p->m, "must be >= 0");
     if (!(p->c > 0)) return bad(msg, len, "c", p->c, "must be > 0");
+    /* b = 0 is a drive that does not move (legal); a negative amplitude is a
+     * phase shift of pi in disguise and is refused, as is a drive that does
+     * not turn forward (omega <= 0; omega + delta_omega[i] may be anything) */
+    if (!(p->b >= 0)) return bad(msg, len, "b", p->b, "must be >= 0 (shift phi0 by pi instead)");
+    if (!(p->omega > 0)) return bad(msg, len, "omega", p->omega, "must be > 0");
     if (!(p->f_plus >= 0)) return bad(msg, len, "f_plus", p->f_plus, "must be >= 0");
     if (!(p->f_minus >= 0)) return bad(msg, len, "f_minus", p->f_minus, "must be >= 0");
     if (!(p->g > 0)) return bad(msg, len, "g", p->g, "must be > 0");
     if (!(p->tolerance > 0 && p->tolerance < 1))
         return bad(msg, len, "tolerance", p->tolerance, "must be in (0, 1)");
     if (!(p->v_eps > 0)) return bad(msg, len, "v_eps", p->v_eps, "must be > 0");
+    /* f_plus = f_minus = 0 is a frictionless plane: legal (the modules never stick
+     * unless F is exactly 0) */
     return true;
 }
 
@@ -351,6 +358,59 @@ void model_hold_inputs(Model *model, double t) {
         }
     }
     model->u_t0 = t;
+}
+
+void model_derivatives_directional(const Model *model_in, const double *dy, const double *dF_ext,
+                                   const double *ddelta_omega, double *ddy) {
+    Model copy = *model_in; /* its own time base */
+    Model *model = &copy;
+    const Parameters *p = &model->p;
+    const double *y = model->y;
+    Drive d;
+    model_set_time_base(model, model->time);
+    drive_at(model, 0.0, y, &d);
+    double f[N_STATES], Fs[N_MODULES], dFs[N_MODULES];
+    model_derivatives(model, 0.0, y, f);
+    spring_forces(p, y, Fs);
+    spring_forces(p, dy, dFs); /* linear: the springs' derivative is the springs of the seed */
+    const double Mt = p->M + p->m;
+    double dP = 0.0, dP_ext = 0.0;
+    for (int i = 0; i < N_MODULES; i++) {
+        double s = d.s[i], co = d.co[i], w = d.w[i], dw = d.dw[i], th = dy[ITH(i)], om = ddelta_omega[i];
+        bool sliding = model->mode[i] != MODE_STUCK;
+        /* drive force m b (w^2 sin - w' cos), its phase and frequency derivatives */
+        double dD = p->m * p->b * ((w * w * co + dw * s) * th + 2.0 * w * s * om);
+        double da = sliding ? (dFs[i] + dD + dF_ext[i]) / Mt : 0.0;
+        ddy[IX(i)] = sliding ? dy[IV(i)] : 0.0;
+        ddy[IV(i)] = da;
+        ddy[ITH(i)] = om;
+        double xd = p->b * w * co, xdd = -p->b * w * w * s + p->b * dw * co;
+        double dxd = -p->b * w * s * th + p->b * co * om;
+        double dxdd = (-p->b * w * w * co - p->b * dw * s) * th - 2.0 * p->b * w * s * om;
+        dP += p->m * ((da + dxdd) * xd + (f[IV(i)] + xdd) * dxd);
+        dP_ext += dF_ext[i] * f[IX(i)] + d.F_ext[i] * ddy[IX(i)];
+    }
+    ddy[IW] = dP;
+    ddy[IWE] = dP_ext;
+}
+
+int model_state_index(unsigned vr, bool derivative) {
+    if (vr == (derivative ? VR_der_W_actuator : VR_W_actuator)) return IW;
+    if (vr == (derivative ? VR_der_W_external : VR_W_external)) return IWE;
+    unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
+    if (i < 1 || i > N_MODULES) return -1;
+    int k = (int)i - 1;
+    if (f == (derivative ? MF_der_x : MF_x)) return IX(k);
+    if (f == (derivative ? MF_der_v : MF_v)) return IV(k);
+    if (f == (derivative ? MF_der_theta : MF_theta)) return ITH(k);
+    return -1;
+}
+
+int model_input_index(unsigned vr, bool *is_delta_omega) {
+    *is_delta_omega = vr > VR_DELTA_OMEGA_BASE && vr <= VR_DELTA_OMEGA_BASE + N_MODULES;
+    if (*is_delta_omega) return (int)(vr - VR_DELTA_OMEGA_BASE - 1);
+    if (vr > VR_F_EXT_BASE && vr <= VR_F_EXT_BASE + N_MODULES) return (int)(vr - VR_F_EXT_BASE - 1);
+    return -1;
 }
 
 void model_outputs(const Model *model_in, Outputs *out) {

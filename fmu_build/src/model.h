@@ -144,6 +144,19 @@ bool model_modes_consistent(const Model *model, const double *z);
  * was modified. */
 int model_update_modes(Model *model, double tau, double *y, bool *y_changed);
 
+/* Exact directional derivative of model_derivatives at (model->time, model->y)
+ * for the current modes: ddy = J_y dy + J_F dF_ext + J_w ddelta_omega (each
+ * seed N_STATES or N_MODULES long).  Positions and velocities enter linearly,
+ * the drive phases through sin and cos. */
+void model_derivatives_directional(const Model *model, const double *dy, const double *dF_ext,
+                                   const double *ddelta_omega, double *ddy);
+
+/* Index in the state vector of the state with value reference vr (or of the
+ * state whose derivative has value reference vr, with derivative = true); -1 if none. */
+int model_state_index(unsigned vr, bool derivative);
+/* Module (0-based) of input vr, and whether it is a delta_omega; -1 if no input. */
+int model_input_index(unsigned vr, bool *is_delta_omega);
+
 /* Outputs computed from the visible state (model->time, model->y). */
 typedef struct {
     double R[N_MODULES], F[N_MODULES], F_spring[N_MODULES], xi[N_MODULES];

@@ -11,6 +11,13 @@
 #include <stdio.h>
 #include <string.h>
 
+#if defined(__GLIBC__) && defined(__x86_64__) && !defined(VIBRODRIVE_NEW_GLIBC_SYMBOLS)
+/* The default pow@GLIBC_2.29 would make the binary need glibc 2.29 or newer;
+ * the older symbol is the same function (only its error reporting for domain
+ * errors differs, and err > 0 here), so the FMU loads on glibc 2.17 and up. */
+__asm__(".symver pow,pow@GLIBC_2.2.5");
+#endif
+
 #define TWO_PI 6.283185307179586476925286766559
 #define MAX_EVENTS_AT_INSTANT 1000
 #define ROOT_MAX_ITER 200
