@@ -28,9 +28,13 @@ venv: $(VENV)/.installed
 $(FMU): $(VENV)/.installed $(FMU_SOURCES)
 	$(PY) fmu_build/build.py --out $(FMU)
 
-fmu: $(FMU)
+# build.py writes both FMUs; this rule only rebuilds a deleted FMI 3 one
+$(FMU3): $(FMU)
+	@test -f $@ || $(PY) fmu_build/build.py --out $(FMU)
 
-test: $(FMU)
+fmu: $(FMU) $(FMU3)
+
+test: $(FMU) $(FMU3)
 	$(PY) -m pytest -q
 
 reproduce: $(FMU)

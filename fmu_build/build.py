@@ -63,7 +63,7 @@ def build(out: Path, n_modules: int, cc: str = "gcc", fmi_version: int = 2) -> P
         # the layout header always comes from the interface table, never a stale copy
         (sources / "interface.h").write_text(md.c_header())
         so = bindir / f"{md.MODEL_IDENTIFIER}.so"
-        cmd = [cc, *CFLAGS, f"-I{fmi_headers()}", f"-I{sources}",
+        cmd = [cc, *CFLAGS, "-DVIBRODRIVE_GLIBC_COMPAT", f"-I{fmi_headers()}", f"-I{sources}",
                "-o", str(so), *(str(sources / f) for f in source_files), "-lm"]
         subprocess.run(cmd, check=True)
         out.parent.mkdir(parents=True, exist_ok=True)

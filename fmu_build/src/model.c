@@ -82,6 +82,19 @@ double model_F_ext(const Model *model, int i, double t) {
     return model->F_ext[i] + model->dF_ext[i] * (t - model->u_t0);
 }
 
+bool model_inputs_zero(const Model *model) { return model->inputs_zero; }
+
+/* Recompute the cached flag after any change of an input or its derivative. */
+static void update_inputs_zero(Model *model) {
+    model->inputs_zero = false;
+    if (model->absolute_phase) return; /* Model Exchange: theta itself moves */
+    for (int i = 0; i < N_MODULES; i++)
+        if (model->F_ext[i] != 0.0 || model->delta_omega[i] != 0.0 || model->dF_ext[i] != 0.0
+            || model->ddelta_omega[i] != 0.0)
+            return;
+    model->inputs_zero = true;
+}
+
 /* The drive of every module at t_base + tau: sin and cos of its phase theta_i,
  * its frequency w_i = omega + delta_omega_i and rate dw_i, and the external
  * force.  Co-simulation: one sincos pair rotates the phases reduced at the
@@ -111,6 +124,11 @@ static void drive_at(const Model *model, double tau, const double *y, Drive *d) 
         }
     }
     for (int i = 0; i < N_MODULES; i++) {
+        if (model->inputs_zero) { /* the paper's model: the same numbers, fewer operations */
+            d->w[i] = model->p.omega;
+            d->dw[i] = d->F_ext[i] = d->dF_ext[i] = 0.0;
+            continue;
+        }
         d->w[i] = model->p.omega + model_delta_omega(model, i, t);
         d->dw[i] = model->ddelta_omega[i];
         d->F_ext[i] = model_F_ext(model, i, t);
@@ -255,6 +273,7 @@ void model_initialize(Model *model, double t0) {
         model->y[ITH(i)] = model->absolute_phase ? model->p.omega * t0 + model->p.phi0[i] : 0.0;
     }
     model->inputs_changed = false;
+    update_inputs_zero(model);
     double F[N_MODULES];
     model_forces(model, 0.0, model->y, F);
     for (int i = 0; i < N_MODULES; i++) {
@@ -358,6 +377,7 @@ void model_hold_inputs(Model *model, double t) {
         }
     }
     model->u_t0 = t;
+    update_inputs_zero(model);
 }
 
 void model_derivatives_directional(const Model *model_in, const double *dy, const double *dF_ext,
@@ -612,6 +632,7 @@ VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase
         double now = in == &model->F_ext[i] ? model_F_ext(model, i, model->time) : model_delta_omega(model, i, model->time);
         if (value != now) model->inputs_changed = true;
         *in = value;
+        update_inputs_zero(model);
         /* only at an event or a communication point does a drive change jump */
         if (in == &model->delta_omega[i] && phase != SET_AT_EVENT) model->delta_omega_applied[i] = value;
         return VAR_OK;
@@ -666,6 +687,7 @@ VarStatus model_set_input_derivative(Model *model, unsigned vr, int order, doubl
     /* the slope starts at the communication point (u_t0 is the FMU's time there) */
     *derivative = value;
     model->inputs_changed = true;
+    update_inputs_zero(model);
     return VAR_OK;
 }
 

@@ -81,6 +81,7 @@ typedef struct {
     double delta_omega_applied[N_MODULES];
     bool inputs_changed; /* since the solver last started: it must restart */
     bool absolute_phase; /* y[ITH(i)] is theta_i (Model Exchange), else its advance */
+    bool inputs_zero;    /* every input and derivative is 0 (cached; false in Model Exchange) */
 } Model;
 
 /* Parameters of the paper's example (SPEC section 1, g = 10). */
@@ -115,6 +116,10 @@ void model_event_indicator_rates(const Model *model, double tau, const double *y
 /* Input values at absolute time t. */
 double model_delta_omega(const Model *model, int i, double t);
 double model_F_ext(const Model *model, int i, double t);
+
+/* True when every input and input derivative is 0 (co-simulation): then the
+ * input-driven states have derivative exactly 0. */
+bool model_inputs_zero(const Model *model);
 
 /* A jump of delta_omega at absolute time t (SPEC section 8): xi stays, xi_dot
  * jumps by b (delta omega) cos(theta), and module i's momentum

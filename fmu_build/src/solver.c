@@ -11,10 +11,12 @@
 #include <stdio.h>
 #include <string.h>
 
-#if defined(__GLIBC__) && defined(__x86_64__) && !defined(VIBRODRIVE_NEW_GLIBC_SYMBOLS)
+#if defined(VIBRODRIVE_GLIBC_COMPAT) && defined(__GLIBC__) && defined(__x86_64__)
 /* The default pow@GLIBC_2.29 would make the binary need glibc 2.29 or newer;
  * the older symbol is the same function (only its error reporting for domain
- * errors differs, and err > 0 here), so the FMU loads on glibc 2.17 and up. */
+ * errors differs, and err > 0 here), so the FMU loads on glibc 2.17 and up.
+ * build.py sets the flag (it links libm, which defines the old version); a
+ * rebuild from sources/ on another machine binds that machine's own pow. */
 __asm__(".symver pow,pow@GLIBC_2.2.5");
 #endif
 
@@ -199,6 +201,12 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
         s->k1_valid = true;
     }
 
+    /* With every input 0 the input-driven states have derivative exactly 0:
+     * leave them out of the stages (they keep their values; the result is the
+     * same bit for bit, at the cost of the paper's model alone). */
+    const int n = model_inputs_zero(model) ? N_MECHANICAL_STATES : N_STATES;
+    memcpy(yt, y, sizeof yt);
+    memcpy(y1, y, sizeof y1);
     for (;;) {
         double h = fmin(s->h, s->h_max);
         if (h < 1e-14 * fmax(1.0, fabs(s->t))) {
@@ -206,26 +214,26 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             return false;
         }
         int i;
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * a21 * k1[i];
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * a21 * k1[i];
         model_derivatives(model, c2 * h, yt, k2);
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
         model_derivatives(model, c3 * h, yt, k3);
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
         model_derivatives(model, c4 * h, yt, k4);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
         model_derivatives(model, c5 * h, yt, k5);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
         model_derivatives(model, h, yt, k6);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
         model_derivatives(model, h, y1, k7);
 
         /* RMS error of the mechanical states and, separately, of the
          * input-driven ones (exactly 0 while the inputs are 0); the larger counts */
         double err = 0.0, err_in = 0.0;
-        for (i = 0; i < N_STATES; i++) {
+        for (i = 0; i < n; i++) {
             double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
             double sc = atol + rtol * fmax(fabs(y[i]), fabs(y1[i]));
             if (i < N_MECHANICAL_STATES) err += (e / sc) * (e / sc);
@@ -245,7 +253,12 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             continue;
         }
 
-        for (i = 0; i < N_STATES; i++) {
+        for (i = n; i < N_STATES; i++) {
+            s->rc[0][i] = y[i];
+            s->rc[1][i] = s->rc[2][i] = s->rc[3][i] = s->rc[4][i] = 0.0;
+            k7[i] = 0.0;
+        }
+        for (i = 0; i < n; i++) {
             double dy = y1[i] - y[i], bspl = h * k1[i] - dy;
             s->rc[0][i] = y[i];
             s->rc[1][i] = dy;
