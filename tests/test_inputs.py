@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from vibrodrive.parameters import Dimensionless
+from vibrodrive.parameters import Dimensional, Dimensionless
 from vibrodrive.simulation import averaging_window
 
 STICK_SLIP = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))  # module 2 sticks every period
@@ -153,11 +153,42 @@ def test_input_derivatives_interpolate_linearly(fmu):
     assert fmu.get(["delta_omega[1]"])[0] == pytest.approx(r * T)       # held at the ramp's end value
     assert fmu.get(["der(module[1].theta)"])[0] == pytest.approx(d.omega + r * T)
     assert fmu.get(["module[1].theta"])[0] - theta0 == pytest.approx(d.omega * T + 0.5 * r * T**2, abs=1e-9)
-    # the same ramp as many held steps converges to it
     with pytest.raises(Exception):
         fmu._fmu.setRealInputDerivatives([fmu.vr["delta_omega[1]"]], [2], [1.0])  # only first order
     with pytest.raises(Exception):
         fmu._fmu.setRealInputDerivatives([fmu.vr["X"]], [1], [1.0])  # not an input
+
+
+def test_model_exchange_jump_in_event_mode(fmu_path, tmp_path):
+    """ME: delta_omega changed in event mode jumps in fmi2NewDiscreteStates (momentum
+    kept, reported as changed states); changed in continuous time it does not jump."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model
+    md = read_model_description(str(fmu_path))
+    me = FMU2Model(guid=md.guid, unzipDirectory=extract(str(fmu_path), unzipdir=str(tmp_path / "me")),
+                   modelIdentifier=md.modelExchange.modelIdentifier)
+    me.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    me.setReal([vr["phi0[2]"]], [0.4])
+    me.setupExperiment(startTime=0.0)
+    me.enterInitializationMode()
+    me.exitInitializationMode()
+    me.newDiscreteStates()
+    d = Dimensional()  # the FMU's defaults: the paper's dimensional example
+    theta = me.getReal([vr["module[2].theta"]])[0]
+    v0 = me.getReal([vr["module[2].v"]])[0]
+    me.setReal([vr["delta_omega[2]"]], [0.5])
+    info = me.newDiscreteStates()
+    assert info[3]  # valuesOfContinuousStatesChanged
+    v1 = me.getReal([vr["module[2].v"]])[0]
+    assert v1 - v0 == pytest.approx(-d.m * d.b * 0.5 * np.cos(theta) / (d.M + d.m), rel=1e-12)
+    me.enterContinuousTimeMode()
+    me.setReal([vr["delta_omega[2]"]], [0.0])  # continuous time: followed without a jump
+    me.enterEventMode()
+    info = me.newDiscreteStates()
+    assert me.getReal([vr["module[2].v"]])[0] == v1
+    me.terminate()
+    me.freeInstance()
 
 
 def test_nonfinite_input_is_refused(fmu):

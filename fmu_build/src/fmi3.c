@@ -90,7 +90,7 @@ static const struct { const char *name; unsigned me, cs; } calls[N_FUNCTIONS] = 
     [F_GetNominalsOfContinuousStates] = {"fmi3GetNominalsOfContinuousStates", READ, 0},
     [F_GetNumberOfEventIndicators] = {"fmi3GetNumberOfEventIndicators", ALL, 0},
     [F_GetNumberOfContinuousStates] = {"fmi3GetNumberOfContinuousStates", ALL, 0},
-    [F_EnterStepMode] = {"fmi3EnterStepMode", 0, S(EVENT) | S(INITIALIZATION)},
+    [F_EnterStepMode] = {"fmi3EnterStepMode", 0, S(EVENT)},
     [F_GetOutputDerivatives] = {"fmi3GetOutputDerivatives", 0, 0},
     [F_DoStep] = {"fmi3DoStep", 0, S(STEP)},
     [F_Unsupported] = {"this function", 0, 0},
@@ -767,7 +767,6 @@ fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nConti
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
     ENTER(F_EnterStepMode);
-    if (inst->state == ST_INITIALIZATION) return fail(inst, fname, "call fmi3ExitInitializationMode first");
     inst->state = ST_STEP;
     return fmi3OK;
 }
