@@ -181,3 +181,35 @@ def test_fmi3_rebuilt_from_its_sources_gives_the_same_result(fmu3, tmp_path):
                    timeout=300)
     times = [10.0, 40.0]
     assert _cs_run(copy, fmi3_values(STICK_SLIP), times) == _cs_run(fmu3, fmi3_values(STICK_SLIP), times)
+
+
+def test_fmi3_calls_outside_their_states_are_refused(fmu3):
+    import ctypes
+    md, slave, vr = _instantiate(fmu3)  # no event mode requested
+
+    def raw(name, *argtypes):
+        fn = getattr(slave.dll, name)
+        fn.argtypes, fn.restype = [ctypes.c_void_p, *argtypes], ctypes.c_int
+        return lambda *a: fn(slave.component, *a)
+    ERROR = 3
+    one = (ctypes.c_uint * 1)(vr["X"])
+    out = (ctypes.c_double * 1)()
+    get = raw("fmi3GetFloat64", ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t, ctypes.POINTER(ctypes.c_double),
+              ctypes.c_size_t)
+    step = raw("fmi3DoStep", ctypes.c_double, ctypes.c_double, ctypes.c_int, *[ctypes.c_void_p] * 4)
+    flag = [ctypes.byref(ctypes.c_bool()) for _ in range(3)] + [ctypes.byref(ctypes.c_double())]
+    assert get(one, 1, out, 1) == ERROR                     # Instantiated
+    assert step(0.0, 1.0, 1, *flag) == ERROR
+    assert raw("fmi3SetBoolean", ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p, ctypes.c_size_t)(
+        None, 0, None, 0) == 0                               # nothing to set is fine in Instantiated
+    slave.enterInitializationMode(startTime=0.0)
+    slave.exitInitializationMode()                           # -> Step Mode (no event mode)
+    assert get(one, 1, out, 1) == 0 and get(one, 1, out, 2) == ERROR  # count checked
+    assert raw("fmi3EnterEventMode")() == ERROR              # not requested at instantiation
+    assert raw("fmi3UpdateDiscreteStates", *[ctypes.c_void_p] * 6)(*[None] * 6) == ERROR
+    assert raw("fmi3GetContinuousStateDerivatives", ctypes.c_void_p, ctypes.c_size_t)(None, 0) == ERROR  # ME only
+    assert step(float("nan"), 1.0, 1, *flag) == ERROR
+    assert step(0.0, 1.0, 1, *flag) == 0
+    slave.terminate()
+    assert step(1.0, 1.0, 1, *flag) == ERROR                 # Terminated
+    slave.freeInstance()

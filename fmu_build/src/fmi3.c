@@ -400,10 +400,10 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 }
 
 /* The FMU has no variables of the other types. */
-#define NO_VARIABLES(fn, type, constness)                                                                   \
+#define NO_VARIABLES(fn, type, constness, which)                                                            \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
                   constness type values[], size_t nValues) {                                                \
-        ENTER(F_Get);                                                                                        \
+        ENTER(which);                                                                                        \
         NEED(valueReferences, nValueReferences);                                                             \
         NEED(values, nValues);                                                                               \
         if (nValueReferences == 0) return fmi3OK;                                                            \
@@ -411,26 +411,26 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     }
 #define CONST_ const
 #define NOCONST_
-NO_VARIABLES(fmi3GetFloat32, fmi3Float32, NOCONST_)
-NO_VARIABLES(fmi3GetInt8, fmi3Int8, NOCONST_)
-NO_VARIABLES(fmi3GetUInt8, fmi3UInt8, NOCONST_)
-NO_VARIABLES(fmi3GetInt16, fmi3Int16, NOCONST_)
-NO_VARIABLES(fmi3GetUInt16, fmi3UInt16, NOCONST_)
-NO_VARIABLES(fmi3GetUInt32, fmi3UInt32, NOCONST_)
-NO_VARIABLES(fmi3GetInt64, fmi3Int64, NOCONST_)
-NO_VARIABLES(fmi3GetUInt64, fmi3UInt64, NOCONST_)
-NO_VARIABLES(fmi3GetBoolean, fmi3Boolean, NOCONST_)
-NO_VARIABLES(fmi3GetString, fmi3String, NOCONST_)
-NO_VARIABLES(fmi3SetFloat32, fmi3Float32, CONST_)
-NO_VARIABLES(fmi3SetInt8, fmi3Int8, CONST_)
-NO_VARIABLES(fmi3SetUInt8, fmi3UInt8, CONST_)
-NO_VARIABLES(fmi3SetInt16, fmi3Int16, CONST_)
-NO_VARIABLES(fmi3SetUInt16, fmi3UInt16, CONST_)
-NO_VARIABLES(fmi3SetUInt32, fmi3UInt32, CONST_)
-NO_VARIABLES(fmi3SetInt64, fmi3Int64, CONST_)
-NO_VARIABLES(fmi3SetUInt64, fmi3UInt64, CONST_)
-NO_VARIABLES(fmi3SetBoolean, fmi3Boolean, CONST_)
-NO_VARIABLES(fmi3SetString, fmi3String, CONST_)
+NO_VARIABLES(fmi3GetFloat32, fmi3Float32, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetInt8, fmi3Int8, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetUInt8, fmi3UInt8, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetInt16, fmi3Int16, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetUInt16, fmi3UInt16, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetUInt32, fmi3UInt32, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetInt64, fmi3Int64, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetUInt64, fmi3UInt64, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetBoolean, fmi3Boolean, NOCONST_, F_Get)
+NO_VARIABLES(fmi3GetString, fmi3String, NOCONST_, F_Get)
+NO_VARIABLES(fmi3SetFloat32, fmi3Float32, CONST_, F_Set)
+NO_VARIABLES(fmi3SetInt8, fmi3Int8, CONST_, F_Set)
+NO_VARIABLES(fmi3SetUInt8, fmi3UInt8, CONST_, F_Set)
+NO_VARIABLES(fmi3SetInt16, fmi3Int16, CONST_, F_Set)
+NO_VARIABLES(fmi3SetUInt16, fmi3UInt16, CONST_, F_Set)
+NO_VARIABLES(fmi3SetUInt32, fmi3UInt32, CONST_, F_Set)
+NO_VARIABLES(fmi3SetInt64, fmi3Int64, CONST_, F_Set)
+NO_VARIABLES(fmi3SetUInt64, fmi3UInt64, CONST_, F_Set)
+NO_VARIABLES(fmi3SetBoolean, fmi3Boolean, CONST_, F_Set)
+NO_VARIABLES(fmi3SetString, fmi3String, CONST_, F_Set)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
                          size_t valueSizes[], fmi3Binary values[], size_t nValues) {
