@@ -90,7 +90,8 @@ def test_energy_balances_with_inputs(fmu):
              + [f"module[{i}].{f}" for i in (1, 2, 3) for f in ("v", "theta")]
              + [f"der(module[{i}].theta)" for i in (1, 2, 3)])
     schedule = {50.0: {"F_ext[3]": -0.01}, 100.0: {"delta_omega[1]": 0.3, "F_ext[1]": 0.004},
-                150.0: {"delta_omega[1]": 0.0}, 200.0: {"delta_omega[3]": -0.2}}
+                150.0: {"delta_omega[1]": 0.0}, 200.0: {"delta_omega[3]": -0.2},
+                230.0: {"delta_omega[3]": 0.0, "F_ext[1]": 0.0, "F_ext[3]": 0.0}}  # back to the paper's model
     while t < 260.0:
         if t in schedule:
             fmu.set_inputs(schedule[t])

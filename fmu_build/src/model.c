@@ -101,7 +101,11 @@ static void update_inputs_zero(Model *model) {
  * base, and a nonzero phase advance rotates once more. */
 typedef struct {
     double s[N_MODULES], co[N_MODULES], w[N_MODULES], dw[N_MODULES], F_ext[N_MODULES], dF_ext[N_MODULES];
+    bool plain;   /* every input 0: the paper's drive, computed as the paper's; */
+    double omega; /* then w = omega and w, dw, F_ext, dF_ext are not filled */
 } Drive;
+
+static inline double drive_w(const Drive *d, int i) { return d->plain ? d->omega : d->w[i]; }
 
 static void drive_at(const Model *model, double tau, const double *y, Drive *d) {
     const double t = model->t_base + tau;
@@ -123,12 +127,12 @@ static void drive_at(const Model *model, double tau, const double *y, Drive *d) 
             }
         }
     }
+    d->plain = model->inputs_zero;
+    if (d->plain) { /* the paper's model: w = omega, no rates, no loads (the arrays stay unset) */
+        d->omega = model->p.omega;
+        return;
+    }
     for (int i = 0; i < N_MODULES; i++) {
-        if (model->inputs_zero) { /* the paper's model: the same numbers, fewer operations */
-            d->w[i] = model->p.omega;
-            d->dw[i] = d->F_ext[i] = d->dF_ext[i] = 0.0;
-            continue;
-        }
         d->w[i] = model->p.omega + model_delta_omega(model, i, t);
         d->dw[i] = model->ddelta_omega[i];
         d->F_ext[i] = model_F_ext(model, i, t);
@@ -137,15 +141,18 @@ static void drive_at(const Model *model, double tau, const double *y, Drive *d) 
 }
 
 /* Inertia force of the internal mass, -m xi'' = m b (w^2 sin theta - w' cos theta). */
-static double drive_force(const Parameters *p, const Drive *d, int i) {
-    double drive = p->m * p->b * d->w[i] * d->w[i];
+static inline double drive_force(const Parameters *p, const Drive *d, int i) {
+    double w = drive_w(d, i), drive = p->m * p->b * w * w;
+    if (d->plain) return drive * d->s[i];
     return drive * d->s[i] - p->m * p->b * d->dw[i] * d->co[i];
 }
 
-static double xi_dot(const Parameters *p, const Drive *d, int i) { return p->b * d->w[i] * d->co[i]; }
+static inline double xi_dot(const Parameters *p, const Drive *d, int i) { return p->b * drive_w(d, i) * d->co[i]; }
 
-static double xi_ddot(const Parameters *p, const Drive *d, int i) {
-    return -p->b * d->w[i] * d->w[i] * d->s[i] + p->b * d->dw[i] * d->co[i];
+static inline double xi_ddot(const Parameters *p, const Drive *d, int i) {
+    double w = drive_w(d, i);
+    if (d->plain) return -p->b * w * w * d->s[i];
+    return -p->b * w * w * d->s[i] + p->b * d->dw[i] * d->co[i];
 }
 
 static void spring_forces(const Parameters *p, const double *y, double *Fs) {
@@ -164,7 +171,7 @@ void model_forces(const Model *model, double tau, const double *y, double *F) {
     spring_forces(p, y, F);
     for (int i = 0; i < N_MODULES; i++) {
         F[i] += drive_force(p, &d, i);
-        F[i] += d.F_ext[i];
+        if (!d.plain) F[i] += d.F_ext[i];
     }
 }
 
@@ -186,13 +193,21 @@ void model_derivatives(const Model *model, double tau, const double *y, double *
     double power = 0.0, power_ext = 0.0;
     for (int i = 0; i < N_MODULES; i++) {
         double a = 0.0;
-        if (model->mode[i] != MODE_STUCK) a = (Fs[i] + drive_force(p, &d, i) + d.F_ext[i] - friction(model, i, 0.0)) / Mt;
+        if (model->mode[i] != MODE_STUCK) {
+            double F = Fs[i] + drive_force(p, &d, i);
+            if (!d.plain) F += d.F_ext[i];
+            a = (F - friction(model, i, 0.0)) / Mt;
+        }
         dy[IX(i)] = model->mode[i] == MODE_STUCK ? 0.0 : y[IV(i)];
         dy[IV(i)] = a;
         /* force of the drive on the internal mass times its relative velocity */
         power += p->m * (a + xi_ddot(p, &d, i)) * xi_dot(p, &d, i);
-        power_ext += d.F_ext[i] * dy[IX(i)];
-        dy[ITH(i)] = model->absolute_phase ? d.w[i] : d.w[i] - p->omega;
+        if (d.plain) {
+            dy[ITH(i)] = 0.0;
+        } else {
+            power_ext += d.F_ext[i] * dy[IX(i)];
+            dy[ITH(i)] = model->absolute_phase ? d.w[i] : d.w[i] - p->omega;
+        }
     }
     dy[IW] = power;
     dy[IWE] = power_ext;
@@ -231,8 +246,9 @@ void model_event_indicator_rates(const Model *model, double tau, const double *y
         if (model->mode[i] == MODE_STUCK) {
             /* dF_i/dt: the drive (w' constant), the load, and the springs, which
              * see the neighbours' velocities */
-            double drive_rate = p->m * p->b * d.w[i] * d.w[i] * d.w[i];
-            double dF = drive_rate * d.co[i] + 3.0 * p->m * p->b * d.w[i] * d.dw[i] * d.s[i] + d.dF_ext[i];
+            double w = drive_w(&d, i), drive_rate = p->m * p->b * w * w * w;
+            double dF = drive_rate * d.co[i];
+            if (!d.plain) dF += 3.0 * p->m * p->b * w * d.dw[i] * d.s[i] + d.dF_ext[i];
             if (i + 1 < N_MODULES) dF += p->c * (dy[IX(i + 1)] - dy[IX(i)]);
             if (i > 0) dF -= p->c * (dy[IX(i)] - dy[IX(i - 1)]);
             dz[2 * i] = dz[2 * i + 1] = dF;
@@ -351,7 +367,7 @@ bool model_apply_input_jumps(Model *model, double t, double *y) {
         double jump = model_delta_omega(model, i, t) - model->delta_omega_applied[i];
         model->delta_omega_applied[i] += jump;
         if (jump == 0.0) continue;
-        double u0 = p->b * (d.w[i] - jump) * d.co[i], u1 = xi_dot(p, &d, i); /* xi_dot before, after */
+        double u0 = p->b * (drive_w(&d, i) - jump) * d.co[i], u1 = xi_dot(p, &d, i); /* xi_dot before, after */
         double v0 = y[IV(i)], v1 = v0 - p->m * (u1 - u0) / Mt;              /* momentum kept */
         double ke0 = 0.5 * p->M * v0 * v0 + 0.5 * p->m * (v0 + u0) * (v0 + u0);
         double ke1 = 0.5 * p->M * v1 * v1 + 0.5 * p->m * (v1 + u1) * (v1 + u1);
@@ -396,7 +412,7 @@ void model_derivatives_directional(const Model *model_in, const double *dy, cons
     const double Mt = p->M + p->m;
     double dP = 0.0, dP_ext = 0.0;
     for (int i = 0; i < N_MODULES; i++) {
-        double s = d.s[i], co = d.co[i], w = d.w[i], dw = d.dw[i], th = dy[ITH(i)], om = ddelta_omega[i];
+        double s = d.s[i], co = d.co[i], w = drive_w(&d, i), dw = d.plain ? 0.0 : d.dw[i], th = dy[ITH(i)], om = ddelta_omega[i];
         bool sliding = model->mode[i] != MODE_STUCK;
         /* drive force m b (w^2 sin - w' cos), its phase and frequency derivatives */
         double dD = p->m * p->b * ((w * w * co + dw * s) * th + 2.0 * w * s * om);
@@ -408,7 +424,7 @@ void model_derivatives_directional(const Model *model_in, const double *dy, cons
         double dxd = -p->b * w * s * th + p->b * co * om;
         double dxdd = (-p->b * w * w * co - p->b * dw * s) * th - 2.0 * p->b * w * s * om;
         dP += p->m * ((da + dxdd) * xd + (f[IV(i)] + xdd) * dxd);
-        dP_ext += dF_ext[i] * f[IX(i)] + d.F_ext[i] * ddy[IX(i)];
+        dP_ext += dF_ext[i] * f[IX(i)] + (d.plain ? 0.0 : d.F_ext[i]) * ddy[IX(i)];
     }
     ddy[IW] = dP;
     ddy[IWE] = dP_ext;
@@ -448,13 +464,13 @@ void model_outputs(const Model *model_in, Outputs *out) {
     out->X = out->V = out->W_friction = 0.0;
     for (int i = 0; i < N_MODULES; i++) {
         out->F[i] = out->F_spring[i] + drive_force(p, &d, i);
-        out->F[i] += d.F_ext[i];
+        if (!d.plain) out->F[i] += d.F_ext[i];
         out->R[i] = friction(model, i, out->F[i]);
         out->xi[i] = p->b * d.s[i];
         out->dx[i] = dy[IX(i)];
         out->dv[i] = dy[IV(i)];
         out->theta[i] = model->absolute_phase ? y[ITH(i)] : p->omega * model->time + p->phi0[i] + y[ITH(i)];
-        out->dtheta[i] = d.w[i];
+        out->dtheta[i] = drive_w(&d, i);
         out->time_stuck[i] = model->time_stuck_done[i]
             + (model->mode[i] == MODE_STUCK ? model->time - model->stuck_since[i] : 0.0);
         out->P_friction[i] = out->R[i] * y[IV(i)];

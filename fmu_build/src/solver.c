@@ -81,8 +81,10 @@ static void restart(Solver *s, Model *model) {
 
 static void dense(const Solver *s, double theta, double *y) {
     double t1 = 1.0 - theta;
-    for (int i = 0; i < N_STATES; i++)
+    int i;
+    for (i = 0; i < s->n_dense; i++)
         y[i] = s->rc[0][i] + theta * (s->rc[1][i] + t1 * (s->rc[2][i] + theta * (s->rc[3][i] + t1 * s->rc[4][i])));
+    for (; i < N_STATES; i++) y[i] = s->rc[0][i]; /* constant over the step (inputs 0) */
 }
 
 /* An indicator has crossed when it left the sign it had at the start of the
@@ -266,6 +268,7 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             s->rc[3][i] = dy - h * k7[i] - bspl;
             s->rc[4][i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
         }
+        s->n_dense = n;
         s->t_prev = s->t;
         s->h_dense = h;
         s->dense_valid = true;

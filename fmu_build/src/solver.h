@@ -22,6 +22,7 @@ typedef struct {
     /* dense output of the last accepted step, valid on [t_prev, t] */
     double t_prev, h_dense;
     double rc[5][N_STATES];
+    int n_dense;           /* states that move over it; the rest are constant */
     bool dense_valid;
 
     bool event_pending;    /* an indicator crossed at t: switch before moving on */
