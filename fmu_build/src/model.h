@@ -11,47 +11,41 @@
 #include <stddef.h>
 
 #include "config.h"
+#include "interface.h"
 
-/* Continuous state vector: x[0..N-1], v[0..N-1], W_actuator. */
-#define N_STATES (2 * N_MODULES + 1)
-#define IX(i) (i)
-#define IV(i) (N_MODULES + (i))
-#define IW (2 * N_MODULES)
-
-/* Two switching indicators per module (see model_event_indicators).  Model
- * Exchange exposes one more per module, the rate of the first: an importer that
- * compares signs at step ends then stops at every extremum, so between two
- * events each indicator is monotone and a brief crossing cannot hide inside a
- * step.  The co-simulation solver finds those extrema itself. */
-#define N_EVENT_INDICATORS (2 * N_MODULES)
-#define N_FMU_EVENT_INDICATORS (3 * N_MODULES)
+/* Value references, start values, the state order (IX, IV, IW, N_STATES) and
+ * the indicator counts come from the interface table in
+ * fmu_build/model_description.py, through the generated interface.h.
+ *
+ * N_EVENT_INDICATORS switching indicators per chain (two per module, see
+ * model_event_indicators).  Model Exchange exposes one more per module
+ * (N_FMU_EVENT_INDICATORS), the rate of the first: an importer that compares
+ * signs at step ends then stops at every extremum, so between two events each
+ * indicator is monotone and a brief crossing cannot hide inside a step.  The
+ * co-simulation solver finds those extrema itself. */
+/* The first N_MECHANICAL_STATES states (x, v, W_actuator) are those of the
+ * paper's model; the rest (drive phases, W_external) are driven by the inputs
+ * only and stay exactly 0 while the inputs are 0 (the solver measures their
+ * error separately, so that zero inputs leave its step sequence unchanged).
+ *
+ * In co-simulation y[ITH(i)] holds the drive phase's advance over the nominal
+ * drive, theta_i - omega t - phi0_i: exactly 0 without inputs, and the phase
+ * itself stays reduced modulo 2 pi at the time base.  In Model Exchange the
+ * importer integrates the FMU's state module[i].theta, theta_i itself
+ * (Model.absolute_phase). */
+#define N_MECHANICAL_STATES (2 * N_MODULES + 1)
+#if IW != N_MECHANICAL_STATES - 1 || ITH(0) != N_MECHANICAL_STATES
+#error "state order: x, v, W_actuator first, then the input-driven states"
+#endif
 
 typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
-
-/* Value references.  fmu_build/model_description.py assigns the same numbers
- * (a test reads every variable through the binary to keep the two in step). */
-enum {
-    VR_M = 1, VR_m = 2, VR_c = 3, VR_b = 4, VR_omega = 5,
-    VR_f_plus = 6, VR_f_minus = 7, VR_g = 8, VR_tolerance = 9, VR_v_eps = 10,
-    VR_N = 11,
-    VR_X = 30, VR_V = 31, VR_W_friction = 32, VR_W_actuator = 33,
-    VR_der_W_actuator = 34,
-    VR_PHI0_BASE = 1000,   /* phi0[i]   = 1000 + i, i = 1..N   */
-    VR_ETA_BASE = 2000,    /* eta[j]    = 2000 + j, j = 1..N-1 */
-    VR_MODULE_STRIDE = 10000 /* module[i].field = 10000 i + field */
-};
-
-enum {
-    MF_x = 1, MF_v = 2, MF_mode = 3, MF_R = 4, MF_F = 5, MF_xi = 6,
-    MF_time_stuck = 7, MF_switches = 8, MF_P_friction = 9, MF_P_actuator = 10,
-    MF_F_spring = 11, MF_der_x = 12, MF_der_v = 13
-};
 
 typedef struct {
     double M, m, c, b, omega, phi0[N_MODULES];
     double f_plus, f_minus, g;
     double tolerance; /* relative tolerance of the co-simulation solver */
     double v_eps;     /* velocity margin of the rest-arrival indicators */
+    bool tolerance_set; /* set explicitly: the experiment's tolerance must not override it */
 } Parameters;
 
 typedef struct {
@@ -75,6 +69,19 @@ typedef struct {
     double time_stuck_done[N_MODULES]; /* stuck time of finished phases      */
     double slide_x0[N_MODULES];        /* position where the current slide began */
     double W_friction_done[N_MODULES]; /* dissipation of finished slides     */
+
+    /* Inputs (SPEC section 8): values at time u_t0 and first derivatives, so
+     * u(t) = u + du (t - u_t0); du is nonzero only where a co-simulation master
+     * gave input derivatives for the current step. */
+    double F_ext[N_MODULES], delta_omega[N_MODULES];
+    double dF_ext[N_MODULES], ddelta_omega[N_MODULES];
+    double u_t0;
+    /* delta_omega the velocities currently belong to: where the input differs
+     * at a communication point (or an event), its jump is applied first. */
+    double delta_omega_applied[N_MODULES];
+    bool inputs_changed; /* since the solver last started: it must restart */
+    bool absolute_phase; /* y[ITH(i)] is theta_i (Model Exchange), else its advance */
+    bool inputs_zero;    /* every input and derivative is 0 (cached; false in Model Exchange) */
 } Model;
 
 /* Parameters of the paper's example (SPEC section 1, g = 10). */
@@ -106,6 +113,26 @@ void model_event_indicators(const Model *model, double tau, const double *y, dou
  * crossing and return would be invisible to a sign test at sample points. */
 void model_event_indicator_rates(const Model *model, double tau, const double *y, double *dz);
 
+/* Input values at absolute time t. */
+double model_delta_omega(const Model *model, int i, double t);
+double model_F_ext(const Model *model, int i, double t);
+
+/* True when every input and input derivative is 0 (co-simulation): then the
+ * input-driven states have derivative exactly 0. */
+bool model_inputs_zero(const Model *model);
+
+/* A jump of delta_omega at absolute time t (SPEC section 8): xi stays, xi_dot
+ * jumps by b (delta omega) cos(theta), and module i's momentum
+ * (M+m) v + m xi_dot is kept, so v jumps by -m b (delta omega) cos(theta)/(M+m);
+ * W_actuator takes the jump of the kinetic energy (the drive's impulsive work).
+ * A stuck module that gets a velocity starts to slide; modes follow the new
+ * velocities.  Returns true when y changed. */
+bool model_apply_input_jumps(Model *model, double t, double *y);
+
+/* After a communication step that ended at t: the inputs are held at their
+ * (extrapolated) values there and input derivatives are cleared. */
+void model_hold_inputs(Model *model, double t);
+
 /* Start of a run: modes of modules at rest chosen from F_i(t0) by the rest rule. */
 void model_initialize(Model *model, double t0);
 
@@ -122,14 +149,59 @@ bool model_modes_consistent(const Model *model, const double *z);
  * was modified. */
 int model_update_modes(Model *model, double tau, double *y, bool *y_changed);
 
+/* Exact directional derivative of model_derivatives at (model->time, model->y)
+ * for the current modes: ddy = J_y dy + J_F dF_ext + J_w ddelta_omega (each
+ * seed N_STATES or N_MODULES long).  Positions and velocities enter linearly,
+ * the drive phases through sin and cos. */
+void model_derivatives_directional(const Model *model, const double *dy, const double *dF_ext,
+                                   const double *ddelta_omega, double *ddy);
+
+/* Index in the state vector of the state with value reference vr (or of the
+ * state whose derivative has value reference vr, with derivative = true); -1 if none. */
+int model_state_index(unsigned vr, bool derivative);
+/* Module (0-based) of input vr, and whether it is a delta_omega; -1 if no input. */
+int model_input_index(unsigned vr, bool *is_delta_omega);
+
 /* Outputs computed from the visible state (model->time, model->y). */
 typedef struct {
     double R[N_MODULES], F[N_MODULES], F_spring[N_MODULES], xi[N_MODULES];
-    double dx[N_MODULES], dv[N_MODULES];
+    double dx[N_MODULES], dv[N_MODULES], theta[N_MODULES], dtheta[N_MODULES];
     double time_stuck[N_MODULES], P_friction[N_MODULES], P_actuator[N_MODULES];
-    double X, V, eta[N_MODULES], W_friction, dW_actuator;
+    double X, V, eta[N_MODULES], W_friction, dW_actuator, dW_external;
 } Outputs;
 
 void model_outputs(const Model *model, Outputs *out);
+
+/* ---- variables by value reference (the API layers hold no variable list) ---- */
+
+typedef enum {
+    VAR_OK = 0,
+    VAR_UNKNOWN,      /* no variable of this type has this value reference */
+    VAR_NOT_SETTABLE, /* exists, but cannot be set (now) */
+    VAR_INVALID       /* the value was refused; msg says why */
+} VarStatus;
+
+/* Name of the variable with value reference vr into buf; false if there is none. */
+bool model_variable_name(unsigned vr, char *buf, size_t len);
+
+/* Real variable vr; out holds model_outputs() of the same model. */
+VarStatus model_get_real(const Model *model, const Outputs *out, unsigned vr, double *value);
+VarStatus model_get_integer(const Model *model, unsigned vr, int *value);
+
+/* When a Real is set: before initialization (parameters, start values and
+ * inputs), at an event or communication point (inputs: a jump of delta_omega
+ * is applied there), or in continuous time (ME: inputs follow without jumps). */
+typedef enum { SET_BEFORE_INIT, SET_AT_EVENT, SET_CONTINUOUS } SetPhase;
+
+/* Set Real variable vr.  Parameters and start values only before
+ * initialization, inputs always.  A refused value leaves the model unchanged
+ * and explains itself in msg. */
+VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase, char *msg, size_t len);
+
+/* First time derivative of an input for the next communication step (order 1 only). */
+VarStatus model_set_input_derivative(Model *model, unsigned vr, int order, double value, char *msg, size_t len);
+
+/* The experiment's tolerance, unless the parameter was set explicitly. */
+bool model_setup_tolerance(Model *model, double tolerance, char *msg, size_t len);
 
 #endif

@@ -11,6 +11,15 @@
 #include <stdio.h>
 #include <string.h>
 
+#if defined(VIBRODRIVE_GLIBC_COMPAT) && defined(__GLIBC__) && defined(__x86_64__)
+/* The default pow@GLIBC_2.29 would make the binary need glibc 2.29 or newer;
+ * the older symbol is the same function (only its error reporting for domain
+ * errors differs, and err > 0 here), so the FMU loads on glibc 2.17 and up.
+ * build.py sets the flag (it links libm, which defines the old version); a
+ * rebuild from sources/ on another machine binds that machine's own pow. */
+__asm__(".symver pow,pow@GLIBC_2.2.5");
+#endif
+
 #define TWO_PI 6.283185307179586476925286766559
 #define MAX_EVENTS_AT_INSTANT 1000
 #define ROOT_MAX_ITER 200
@@ -31,24 +40,51 @@ static const double
     d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
     d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
 
-void solver_start(Solver *s, Model *model, double t0) {
+/* Keep steps below an eighth of the fastest period, so that each quarter
+ * step that find_event examines holds at most one extremum of an indicator;
+ * the drives run at omega + delta_omega, at both ends of the coming step. */
+static double max_step(const Model *model, double t_end) {
     const Parameters *p = &model->p;
+    double w = 2.0 * sqrt(p->c / (p->M + p->m));
+    if (fabs(p->omega) > w) w = fabs(p->omega);
+    for (int i = 0; i < N_MODULES; i++) {
+        double w0 = fabs(p->omega + model_delta_omega(model, i, model->time));
+        double w1 = fabs(p->omega + model_delta_omega(model, i, t_end));
+        if (w0 > w) w = w0;
+        if (w1 > w) w = w1;
+    }
+    return TWO_PI / w / 8.0;
+}
+
+void solver_start(Solver *s, Model *model, double t0) {
     memset(s, 0, sizeof *s);
     s->t = t0;
     memcpy(s->y, model->y, sizeof s->y);
-    /* Keep steps below an eighth of the fastest period, so that each quarter
-     * step that find_event examines holds at most one extremum of an indicator. */
-    double w = 2.0 * sqrt(p->c / (p->M + p->m));
-    if (fabs(p->omega) > w) w = fabs(p->omega);
-    s->h_max = TWO_PI / w / 8.0;
+    s->h_max = max_step(model, t0);
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
 }
 
+/* New inputs at the communication point model->time: the trajectory the
+ * solver may already hold beyond it is void.  Restart there, from the state
+ * served at that point, after the jumps a changed drive frequency causes. */
+static void restart(Solver *s, Model *model) {
+    memcpy(s->y, model->y, sizeof s->y);
+    model_apply_input_jumps(model, model->time, s->y);
+    memcpy(model->y, s->y, sizeof s->y);
+    s->t = s->t_prev = model->time;
+    s->k1_valid = false;
+    s->dense_valid = false;
+    s->event_pending = false;
+    model->inputs_changed = false;
+}
+
 static void dense(const Solver *s, double theta, double *y) {
     double t1 = 1.0 - theta;
-    for (int i = 0; i < N_STATES; i++)
+    int i;
+    for (i = 0; i < s->n_dense; i++)
         y[i] = s->rc[0][i] + theta * (s->rc[1][i] + t1 * (s->rc[2][i] + theta * (s->rc[3][i] + t1 * s->rc[4][i])));
+    for (; i < N_STATES; i++) y[i] = s->rc[0][i]; /* constant over the step (inputs 0) */
 }
 
 /* An indicator has crossed when it left the sign it had at the start of the
@@ -167,6 +203,12 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
         s->k1_valid = true;
     }
 
+    /* With every input 0 the input-driven states have derivative exactly 0:
+     * leave them out of the stages (they keep their values; the result is the
+     * same bit for bit, at the cost of the paper's model alone). */
+    const int n = model_inputs_zero(model) ? N_MECHANICAL_STATES : N_STATES;
+    memcpy(yt, y, sizeof yt);
+    memcpy(y1, y, sizeof y1);
     for (;;) {
         double h = fmin(s->h, s->h_max);
         if (h < 1e-14 * fmax(1.0, fabs(s->t))) {
@@ -174,29 +216,34 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             return false;
         }
         int i;
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * a21 * k1[i];
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * a21 * k1[i];
         model_derivatives(model, c2 * h, yt, k2);
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
         model_derivatives(model, c3 * h, yt, k3);
-        for (i = 0; i < N_STATES; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+        for (i = 0; i < n; i++) yt[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
         model_derivatives(model, c4 * h, yt, k4);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             yt[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
         model_derivatives(model, c5 * h, yt, k5);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             yt[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
         model_derivatives(model, h, yt, k6);
-        for (i = 0; i < N_STATES; i++)
+        for (i = 0; i < n; i++)
             y1[i] = y[i] + h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
         model_derivatives(model, h, y1, k7);
 
-        double err = 0.0;
-        for (i = 0; i < N_STATES; i++) {
+        /* RMS error of the mechanical states and, separately, of the
+         * input-driven ones (exactly 0 while the inputs are 0); the larger counts */
+        double err = 0.0, err_in = 0.0;
+        for (i = 0; i < n; i++) {
             double e = h * (e1 * k1[i] + e3 * k3[i] + e4 * k4[i] + e5 * k5[i] + e6 * k6[i] + e7 * k7[i]);
             double sc = atol + rtol * fmax(fabs(y[i]), fabs(y1[i]));
-            err += (e / sc) * (e / sc);
+            if (i < N_MECHANICAL_STATES) err += (e / sc) * (e / sc);
+            else err_in += (e / sc) * (e / sc);
         }
-        err = sqrt(err / N_STATES);
+        err = sqrt(err / N_MECHANICAL_STATES);
+        err_in = sqrt(err_in / (N_STATES - N_MECHANICAL_STATES));
+        if (!(err_in <= err)) err = err_in; /* NaN propagates */
         if (!isfinite(err)) {
             snprintf(msg, len, "non-finite state at t = %.17g", s->t);
             return false;
@@ -208,7 +255,12 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             continue;
         }
 
-        for (i = 0; i < N_STATES; i++) {
+        for (i = n; i < N_STATES; i++) {
+            s->rc[0][i] = y[i];
+            s->rc[1][i] = s->rc[2][i] = s->rc[3][i] = s->rc[4][i] = 0.0;
+            k7[i] = 0.0;
+        }
+        for (i = 0; i < n; i++) {
             double dy = y1[i] - y[i], bspl = h * k1[i] - dy;
             s->rc[0][i] = y[i];
             s->rc[1][i] = dy;
@@ -216,6 +268,7 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             s->rc[3][i] = dy - h * k7[i] - bspl;
             s->rc[4][i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
         }
+        s->n_dense = n;
         s->t_prev = s->t;
         s->h_dense = h;
         s->dense_valid = true;
@@ -238,10 +291,24 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
     }
 }
 
-bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, bool *stopped, char *msg,
+                    size_t len) {
+    if (model->inputs_changed) restart(s, model);
+    s->h_max = max_step(model, t_end);
+    *stopped = false;
     for (;;) {
         if (s->t > t_end) break;
-        if (s->event_pending && !handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+        if (s->event_pending) {
+            if (stop_at_event) {
+                /* return early: the importer switches the modes in its event mode */
+                memcpy(model->y, s->y, sizeof s->y);
+                model->time = s->t;
+                model_hold_inputs(model, s->t);
+                *stopped = true;
+                return true;
+            }
+            if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+        }
         if (s->t >= t_end) break;
         if (!step(s, model, msg, len)) return false;
     }
@@ -255,5 +322,26 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
     }
     model->time = t_end;
+    model_hold_inputs(model, t_end);
+    return true;
+}
+
+bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len) {
+    bool stopped;
+    return advance(s, model, t_end, false, &stopped, msg, len);
+}
+
+bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len) {
+    return advance(s, model, t_end, true, event, msg, len);
+}
+
+bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len) {
+    *y_changed = false;
+    if (!s->event_pending || s->t != model->time) return true;
+    double y0[N_STATES];
+    memcpy(y0, s->y, sizeof y0);
+    if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
+    *y_changed = memcmp(y0, s->y, sizeof y0) != 0;
+    memcpy(model->y, s->y, sizeof s->y);
     return true;
 }

@@ -22,6 +22,7 @@ typedef struct {
     /* dense output of the last accepted step, valid on [t_prev, t] */
     double t_prev, h_dense;
     double rc[5][N_STATES];
+    int n_dense;           /* states that move over it; the rest are constant */
     bool dense_valid;
 
     bool event_pending;    /* an indicator crossed at t: switch before moving on */
@@ -37,5 +38,13 @@ void solver_start(Solver *s, Model *model, double t0);
 /* Advance to t_end and leave the state at t_end in model->time/model->y.
  * Returns false with a message on failure. */
 bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len);
+
+/* The same, but stopping at the first located mode switch before t_end: then
+ * *event is true and model->time/model->y are the switching instant and the
+ * state there, before the switch (FMI 3 early return). */
+bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len);
+
+/* Apply the switch an early return stopped at (FMI 3 event mode). */
+bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len);
 
 #endif
