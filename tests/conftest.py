@@ -15,6 +15,14 @@ def fmu_path():
 
 
 @pytest.fixture(scope="session")
+def fmu3_path():
+    path = FMU_PATH.with_name(FMU_PATH.stem + "-fmi3.fmu")
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `make fmu` (make test builds it)")
+    return path
+
+
+@pytest.fixture(scope="session")
 def fmu(fmu_path):
     from vibrodrive.fmu import FMUDriver
     with FMUDriver(fmu_path) as driver:

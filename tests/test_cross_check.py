@@ -8,15 +8,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fmu_build"))
 import cross_check  # noqa: E402
 
 
-def test_cross_check_layout_validates_and_catches_a_wrong_reference(fmu_path, tmp_path):
+def test_cross_check_layout_validates_and_catches_a_wrong_reference(fmu_path, fmu3_path, tmp_path):
     report = tmp_path / "cross-check.md"
-    assert cross_check.main(["--out", str(tmp_path / "xc"), "--report", str(report), str(fmu_path)]) == 0
-    dirs = sorted((tmp_path / "xc" / "fmus").glob("*/*/linux64/VibroDrive/*/*"))
-    assert [d.parts[-5] for d in dirs] == ["cs", "me"]
-    assert report.read_text().count("| passed |") == 2
+    args = ["--out", str(tmp_path / "xc"), "--report", str(report), str(fmu_path), str(fmu3_path)]
+    assert cross_check.main(args) == 0
+    dirs = sorted((tmp_path / "xc" / "fmus").glob("*/*/*/VibroDrive/*/*"))
+    assert [d.parts[-6:-3] for d in dirs] == [("2.0", "cs", "linux64"), ("2.0", "me", "linux64"),
+                                              ("3.0", "cs", "x86_64-linux"), ("3.0", "me", "x86_64-linux")]
+    assert report.read_text().count("| passed |") == 4
     for d in dirs:
         names = {p.name for p in d.iterdir()}
         assert {f"{d.name}.fmu", f"{d.name}_ref.csv", f"{d.name}_ref.opt", "ReadMe.txt"} <= names
+        # FMI 2: the input table, module 3's drive pulse that changes the gait (FMI 3 has
+        # the inputs as arrays, which fmpy's input tables do not address by element)
+        assert (f"{d.name}_in.csv" in names) == (d.parts[-6] == "2.0")
     ref = dirs[0] / f"{dirs[0].name}_ref.csv"
     lines = ref.read_text().splitlines()
     header = lines[0].split(",")
