@@ -5,7 +5,7 @@ The physics checks use cases with a known answer:
 * equal phases: the three modules move as one body, so the springs stay exactly
   unstretched and every module follows the single-body solution, which is
   piecewise analytic (the excitation is a sine, friction is constant while
-  sliding); ``single_body_reference`` computes it with mode changes located by
+  sliding); ``closed_form.single_body`` computes it with mode changes located by
   Brent's method to ~1e-15 s;
 * b = 0.1 m (excitation amplitude 3.63 N between F+ = 1.3 N and F- = 5.2 N):
   stick-slip, the module alternates between sticking and sliding forward;
@@ -33,77 +33,11 @@ except ImportError:  # before the package is installed: use the source tree
     from vibrodrive import modelica as vm
 
 import rumoca
+from closed_form import single_body  # noqa: E402  (tests/closed_form.py: shared with the FMU tests)
 
 SYSTEM = "VibroDrive.ThreeModuleSystem"
 UNCONTROLLED = "VibroDrive.Examples.Fig17Uncontrolled"
 OPTIMAL = "VibroDrive.Examples.Fig17Optimal"
-
-
-# ── reference solution for equal phases ─────────────────────────────────────
-def single_body_reference(M=1.0, m=0.3, b=1.0, omega=11.0, phi=0.0, f_plus=0.1, f_minus=0.4,
-                          g=10.0, t_end=10.0, h=1e-3):
-    """Exact motion of one module (no springs) from rest; returns (segments, at).
-
-    ``segments`` lists (t_start, x, v, mode); ``at(t)`` gives (x, v, mode).
-    Within a segment (M+m) v' = A sin(omega t + phi) - R with R constant while
-    sliding, so v and x are closed-form; switching times are roots of v (sliding)
-    or of F - F+ and F + F- (stuck), bracketed on a grid of step h and refined
-    by brentq.
-    """
-    from scipy.optimize import brentq
-
-    Mt, A = M + m, m * b * omega**2
-    Fp, Fm = Mt * f_plus * g, Mt * f_minus * g
-    F = lambda t: A * math.sin(omega * t + phi)  # noqa: E731
-
-    def vel(t, seg):
-        t0, _, v0, mode = seg
-        if mode == 0:
-            return 0.0
-        R = Fp if mode == 1 else -Fm
-        return v0 + (A / omega * (math.cos(omega * t0 + phi) - math.cos(omega * t + phi)) - R * (t - t0)) / Mt
-
-    def pos(t, seg):
-        t0, x0, v0, mode = seg
-        if mode == 0:
-            return x0
-        R, d = (Fp if mode == 1 else -Fm), t - t0
-        return x0 + v0 * d + (A / omega * (math.cos(omega * t0 + phi) * d
-                                           - (math.sin(omega * t + phi) - math.sin(omega * t0 + phi)) / omega)
-                              - R * d * d / 2) / Mt
-
-    def rest_rule(t):
-        return 1 if F(t) > Fp else (-1 if F(t) < -Fm else 0)
-
-    segments = [(0.0, 0.0, 0.0, rest_rule(0.0))]
-    while True:
-        seg = segments[-1]
-        t0, mode = seg[0], seg[3]
-        if mode == 0:  # (indicator, mode entered when it becomes positive)
-            indicators = [(lambda t: F(t) - Fp, 1), (lambda t: -(F(t) + Fm), -1)]
-        else:  # mode * v is positive while sliding; at its root the rest rule decides
-            indicators = [(lambda t, s=seg, md=mode: -md * vel(t, s), None)]
-        ta, hit = t0 + 1e-9, None
-        while ta < t_end and hit is None:
-            tb = min(ta + h, t_end)
-            for ind, new_mode in indicators:
-                if ind(ta) <= 0 < ind(tb):
-                    r = brentq(ind, ta, tb, xtol=1e-15, rtol=1e-15)
-                    if hit is None or r < hit[0]:
-                        hit = (r, new_mode)
-            ta = tb
-        if hit is None:
-            break
-        t_hit, new_mode = hit
-        segments.append((t_hit, pos(t_hit, seg), 0.0, rest_rule(t_hit) if new_mode is None else new_mode))
-
-    starts = np.array([s[0] for s in segments])
-
-    def at(t):
-        seg = segments[np.searchsorted(starts, t, side="right") - 1]
-        return pos(t, seg), vel(t, seg), seg[3]
-
-    return segments, at
 
 
 # ── compilation and the flattened model ─────────────────────────────────────
@@ -182,11 +116,11 @@ def test_flattened_variables():
 
 # ── simulation with rumoca ──────────────────────────────────────────────────
 def _compare_with_reference(df, params, t_end):
-    segments, at = single_body_reference(b=params.get("b", 1.0), t_end=t_end)
-    ref = np.array([at(t) for t in df["time"].to_numpy()])
+    body = single_body(b=params.get("b", 1.0), t_end=t_end, h=1e-3)   # tests/closed_form.py
+    ref = np.array([body.at(t) for t in df["time"].to_numpy()])
     err_x = np.max(np.abs(df["module[1].x"].to_numpy() - ref[:, 0]))
     err_v = np.max(np.abs(df["module[1].v"].to_numpy() - ref[:, 1]))
-    return segments, err_x, err_v
+    return body.segments, err_x, err_v
 
 
 def test_equal_phases_pure_slip_matches_exact_solution():
@@ -220,7 +154,7 @@ def test_stick_slip_stuck_module_has_exactly_zero_velocity():
     segments, err_x, err_v = _compare_with_reference(df, params, t_end)
     assert err_x < 2e-9 and err_v < 4e-9  # measured 6.7e-11 m, 1.0e-10 m/s
     assert df["module[1].switches"].iloc[-1] == len(segments) - 1
-    ref_stuck = sum(b[0] - a[0] for a, b in zip(segments, segments[1:] + [(t_end,)]) if a[3] == 0)
+    ref_stuck = single_body(b=0.1, t_end=t_end, h=1e-3).time_stuck(t_end)
     assert df["module[1].time_stuck"].iloc[-1] == pytest.approx(ref_stuck, abs=1e-8)
 
 
@@ -229,8 +163,8 @@ def test_initial_mode_follows_rest_rule(phi):
     df = vm.simulate(SYSTEM, 2.0, {"phi0": [phi] * 3}, 0.01)
     expected = 1 if 36.3 * math.sin(phi) > 1.3 else -1
     assert df["module[1].mode"].iloc[0] == expected
-    segments, at = single_body_reference(phi=phi, t_end=2.0)
-    ref = np.array([at(t)[0] for t in df["time"]])
+    body = single_body(phi=phi, t_end=2.0, h=1e-3)
+    ref = np.array([body.at(t)[0] for t in df["time"]])
     assert np.max(np.abs(df["module[1].x"] - ref)) < 2e-8
 
 
