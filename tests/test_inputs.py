@@ -145,11 +145,9 @@ def test_input_derivatives_interpolate_linearly(fmu):
     d = STICK_SLIP.to_dimensional()
     fmu.start_dimensional(d)
     fmu.advance(20.0)
-    v = fmu.get([f"module[{i}].v" for i in (1, 2, 3)])
     theta0 = fmu.get(["module[1].theta"])[0]
     r, T = 0.05, 4.0
     fmu.set_inputs({"delta_omega[1]": 0.0}, derivatives={"delta_omega[1]": r})
-    assert np.array_equal(fmu.get([f"module[{i}].v" for i in (1, 2, 3)]), v)  # no jump
     fmu.advance(20.0 + T)
     assert fmu.get(["delta_omega[1]"])[0] == pytest.approx(r * T)       # held at the ramp's end value
     assert fmu.get(["der(module[1].theta)"])[0] == pytest.approx(d.omega + r * T)
@@ -158,6 +156,30 @@ def test_input_derivatives_interpolate_linearly(fmu):
         fmu._fmu.setRealInputDerivatives([fmu.vr["delta_omega[1]"]], [2], [1.0])  # only first order
     with pytest.raises(Exception):
         fmu._fmu.setRealInputDerivatives([fmu.vr["X"]], [1], [1.0])  # not an input
+
+
+def test_held_steps_converge_to_the_interpolated_ramp(fmu):
+    """The same ramp of delta_omega as held steps of size h: each step's small
+    jump (momentum kept) adds up to the -m b w' cos(theta) force of the
+    interpolated input, to first order in h (measured: 5.8e-3, 6.4e-4, 6.4e-5
+    for h = 0.4, 0.04, 0.004)."""
+    d = STICK_SLIP.to_dimensional()
+    names = [f"module[{i}].{f}" for i in (1, 2, 3) for f in ("x", "v")]
+    r, T, t0 = 0.5, 4.0, 20.0
+    fmu.start_dimensional(d, tolerance=1e-10)
+    fmu.advance(t0)
+    fmu.set_inputs({"delta_omega[1]": 0.0}, derivatives={"delta_omega[1]": r})
+    fmu.advance(t0 + T)
+    ramp = fmu.get(names)
+    errors = []
+    for h in (0.4, 0.04):
+        fmu.start_dimensional(d, tolerance=1e-10)
+        fmu.advance(t0)
+        for k in range(int(round(T / h))):
+            fmu.set_inputs({"delta_omega[1]": r * (k + 0.5) * h})
+            fmu.advance(t0 + (k + 1) * h)
+        errors.append(np.abs(fmu.get(names) - ramp).max())
+    assert errors[1] < 0.2 * errors[0] and errors[1] < 2e-3, errors
 
 
 def test_model_exchange_jump_in_event_mode(fmu_path, tmp_path):
