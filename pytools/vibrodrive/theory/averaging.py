@@ -176,6 +176,21 @@ def jacobian(a, theta, V, params, h=1e-6, cm_oscillation: bool = False) -> np.nd
     return J
 
 
+# Table 1 of the paper: with u = V/(sqrt2/6) > 0, module i always moves forward when
+# u > d_i (V >= rho_i here) and alternates otherwise; (module 1, 2, 3 forward?) -> situation.
+SITUATIONS = {(True, True, True): "I", (False, True, False): "II", (True, False, True): "III",
+              (True, False, False): "IV", (False, False, True): "V", (True, True, False): "VI",
+              (False, True, True): "VII", (False, False, False): "VIII"}
+
+
+def situation(V: float, modules) -> str | None:
+    """The situation I-VIII of the paper's Table 1 of a solution with V > 0 and per-module
+    regimes "forward"/"alternating"; None for V <= 0 (outside the table)."""
+    if not V > 0 or "backward" in modules:
+        return None
+    return SITUATIONS[tuple(m == "forward" for m in modules)]
+
+
 @dataclass
 class Solution:
     V: float
@@ -190,10 +205,15 @@ class Solution:
     def V_s(self) -> float:
         return self.V
 
+    @property
+    def situation(self) -> str | None:
+        """Situation I-VIII of the paper's Table 1 (None when V <= 0)."""
+        return situation(self.V, self.modules)
+
     def to_dict(self) -> dict:
         return {"V": self.V, "a": self.a, "theta": self.theta, "stable": self.stable,
                 "eigenvalues": [[float(e.real), float(e.imag)] for e in self.eigenvalues],
-                "rho": list(self.rho), "modules": list(self.modules)}
+                "rho": list(self.rho), "modules": list(self.modules), "situation": self.situation}
 
 
 @dataclass
@@ -219,7 +239,8 @@ class AveragingResult:
         return min(stable, key=lambda s: abs(s.V - V))
 
     def to_dict(self) -> dict:
-        return {"params": _params_dict(self.params, self.cm_oscillation), "solutions": [s.to_dict() for s in self.solutions],
+        return {"params": _params_dict(self.params, self.cm_oscillation),
+                "solutions": [s.to_dict() for s in self.solutions],
                 "valid": self.valid, "validity": self.validity, "diverged": self.diverged,
                 "message": self.message}
 

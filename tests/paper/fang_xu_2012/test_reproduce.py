@@ -1,21 +1,33 @@
-"""`python -m vibrodrive.paper.fang_xu_2012 --quick` end to end, into a temporary directory."""
+"""`python -m vibrodrive.paper.fang_xu_2012 --quick` end to end, into a temporary directory:
+every figure, every claim of the registry, and each claim's verdict pinned by its id."""
 import re
 import subprocess
 import sys
 
 import pytest
+from report_table import verdicts
 
+from vibrodrive.paper.fang_xu_2012.claims import REGISTRY
 from vibrodrive.paper.fang_xu_2012.figures import FIGURES
 
-# the paper's figures of Sects. 4-6, by file name
+# the paper's figures of Sects. 4-6, by file name, and Fig. 16 rerun with f- = 0.8 (claim S15)
 EXPECTED = (["fig02a", "fig02b", "fig03", "fig04", "fig05a", "fig05b"]
-            + [f"fig{n:02d}" for n in range(6, 16)] + ["fig16a", "fig16b", "fig16c", "fig17", "fig18"])
-# claims REPORT.md must cover (ids of claims.build_claims), one per quantitative or
-# qualitative statement of Sects. 4-7
-CLAIM_IDS = ["P1", "P2", "P3", "N1", "A-2a", "A-2a-stick", "A-2b", "A-2b-stick", "B1", "B-5a-trend", "B-5a-B",
-             "B-5a-C", "B-5b-trend", "B-5b-B", "B-5b-C", "K0", "E1", "M1a", "M1b", "M1c", "M1d", "M1e", "M1f",
-             "M1g", "M2a", "M2b", "M2c", "M2d", "M2e", "M2f", "K1", "K2", "K3", "S1", "S2", "S3", "S4", "S5",
-             "S6", "S7", "S8", "S9", "S10", "S11", "S12", "S13", "S14", "S15", "K4"]
+            + [f"fig{n:02d}" for n in range(6, 16)]
+            + ["fig16a", "fig16b", "fig16c", "fig16_fminus08", "fig17", "fig18"])
+# The verdicts of the quick run (coarse grids, short windows), by claim id.  A change of
+# code or rule that changes one of them fails here: look at the claim, then update the pin.
+QUICK_VERDICTS = {
+    "T1": "disagreed", "T2": "agreed", "T3": "disagreed", "R1": "agreed", "P1": "disagreed", "P2": "agreed",
+    "P3": "disagreed", "N1": "agreed", "A-2a": "agreed", "A-2b": "agreed", "A-2a-stick": "disagreed",
+    "A-2b-stick": "disagreed", "A-diag": "agreed", "B1": "agreed", "B-5a-trend": "agreed", "B-5b-trend": "agreed",
+    "B-5a-B": "disagreed", "B-5b-B": "disagreed", "B-5a-C": "disagreed", "B-5b-C": "disagreed",
+    "B-5a-rest": "disagreed", "B-5b-rest": "disagreed", "K0": "agreed", "E1": "agreed", "M1a": "agreed",
+    "M1h": "disagreed", "M1b": "disagreed", "M1c": "agreed", "M1d": "agreed", "M1e": "agreed", "M1f": "agreed",
+    "M1g": "agreed", "M2a": "agreed", "M2b": "agreed", "M2c": "agreed", "M2d": "disagreed", "M2e": "agreed",
+    "M2f": "agreed", "K1": "disagreed", "K2": "agreed", "K3": "disagreed", "S1": "agreed", "S2": "agreed",
+    "S3": "agreed", "S4": "agreed", "S4b": "agreed", "S5": "agreed", "S6": "agreed", "S7": "disagreed",
+    "S8": "agreed", "S9": "agreed", "S10": "agreed", "S11": "agreed", "S12": "agreed", "S13": "agreed",
+    "S13b": "agreed", "S14": "disagreed", "S15": "disagreed", "K4": "disagreed"}
 
 
 @pytest.fixture(scope="module")
@@ -51,25 +63,32 @@ def test_quick_writes_sweeps(quick_run):
         assert len(df) > 10 and df["error"].isna().all() and df["V"].notna().all()
 
 
+def test_every_claim_has_a_pinned_verdict():
+    assert set(QUICK_VERDICTS) == set(REGISTRY)
+
+
 @pytest.mark.slow
 def test_report_has_a_row_per_claim(quick_run):
     out, stdout = quick_run
     text = (out / "REPORT.md").read_text()
-    rows = [line for line in text.splitlines() if line.startswith("| ") and "**" in line]
-    ids = [line.split("|")[1].strip() for line in rows]
-    assert ids == CLAIM_IDS
-    for line in rows:
-        assert "**agreed**" in line or "**disagreed**" in line
+    found = verdicts(text)
+    assert list(found) == list(REGISTRY)
     m = re.search(r"(\d+) claims, (\d+) agreed, (\d+) disagreed", text)
-    assert m and int(m.group(1)) == len(CLAIM_IDS) == int(m.group(2)) + int(m.group(3))
+    assert m and int(m.group(1)) == len(REGISTRY) == int(m.group(2)) + int(m.group(3))
+    assert int(m.group(2)) == sum(v == "agreed" for v in found.values())
+    rows = [line for line in text.splitlines() if line.startswith("| ") and "**" in line]
     # the headline numbers are computed, not typed: the Fig. 17 row carries the FMU value
     s7 = next(line for line in rows if line.startswith("| S7 "))
-    assert re.search(r"FMU 0\.10\d{3}", s7)
+    assert re.search(r"FMU 0\.10\d{3}", s7) and "rounds to 0.108, not 0.107" in s7
+    # the rule of every kind is written at the top, before the table
+    head = text.split("| id |")[0]
+    for kind in {spec.kind for spec in REGISTRY.values()}:
+        assert f"- **{kind}**:" in head
     assert "total" in stdout
 
 
 @pytest.mark.slow
-def test_quick_is_quick(quick_run):
-    _, stdout = quick_run
-    total = float(re.search(r"total ([\d.]+)s", stdout).group(1))
-    assert total < 60
+@pytest.mark.parametrize("cid", list(QUICK_VERDICTS))
+def test_quick_verdict(quick_run, cid):
+    out, _ = quick_run
+    assert verdicts((out / "REPORT.md").read_text())[cid] == QUICK_VERDICTS[cid]

@@ -25,7 +25,11 @@ CASES = {
     "fig15": (0.75, (2.5, 0.0, 2.5)),
     "uncontrolled": (0.25, (0.0, 0.0, 0.0)),   # Figs. 17(a), 18(a)
     "optimal": (0.25, (0.0, 0.0, 3.1)),        # Figs. 17(b), 18(b)
+    "uncontrolled_dphi20": (0.25, (0.0, 0.1, 0.0)),   # Fig. 18(a) with a small phase error (claim S10)
 }
+# Points whose V_s is rerun with all three phases shifted by the same angles (claim R1).
+PHASE_SHIFT_POINTS = ((0.25, (0.0, 0.0, 3.1)), (0.75, (0.0, 0.0, 3.0)), (0.25, (1.0, 0.0, 3.0)))
+PHASE_SHIFTS = (0.7, 2.0)
 # k-scans at fixed phases (Results (1), (2)).
 KSCAN_POINTS = {"m2": (0.0, 0.0, 3.0), "opt": (0.0, 0.0, 3.1), "m1": (2.95, 0.0, 3.0), "fig14": (2.5, 0.0, 2.5)}
 PHI30_FAMILY = 3.1

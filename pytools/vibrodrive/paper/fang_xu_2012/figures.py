@@ -23,9 +23,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt   # noqa: E402
 import numpy as np                # noqa: E402
 
-from ...rules import STICK_MIN, sticks               # noqa: E402
+from ...rules import STICK_MIN, phases_equal, phases_opposite, sticks   # noqa: E402
 from ...theory.averaging import eta_from_averaging   # noqa: E402
 from .cases import LINES, PHI30_FAMILY     # noqa: E402
+from .claims import REL_OK, line_rel       # noqa: E402
 
 SHOW_PERIODS = 5
 DPI = 110
@@ -51,16 +52,63 @@ def _tail(w, periods=SHOW_PERIODS):
 
 
 def _shade_stuck(ax, f, i):
-    """Shade where module i is stuck (mode 0 at the sample)."""
+    """Shade where module i is stuck (mode 0 at the sample); a legend entry only if it is."""
     t = f["time"].to_numpy()
     stuck = f[f"module[{i}].mode"].to_numpy() == 0
-    ax.fill_between(t, 0, 1, where=stuck, transform=ax.get_xaxis_transform(), color=STUCK_COLOR,
-                    alpha=0.6, lw=0, step="mid", label="stuck")
+    if stuck.any():
+        ax.fill_between(t, 0, 1, where=stuck, transform=ax.get_xaxis_transform(), color=STUCK_COLOR,
+                        alpha=0.6, lw=0, step="mid", label="stuck")
+
+
+def _intervals(x, mask):
+    """(start, end) of the runs of mask along x, each widened by half a grid step."""
+    h = (x[1] - x[0]) / 2 if len(x) > 1 else 0.0
+    out, j = [], 0
+    while j < len(x):
+        if mask[j]:
+            k = j
+            while k + 1 < len(x) and mask[k + 1]:
+                k += 1
+            out.append((x[j] - h, x[k] + h))
+            j = k + 1
+        else:
+            j += 1
+    return out
+
+
+# the paper's names of the regions of big error (Sects. 4.1, 4.2)
+REGIONS = {"fig02a": ("A1", None), "fig02b": ("A2", None), "fig05a": ("B1", "C"), "fig05b": ("B2", "C")}
+
+
+def _mark_regions(ax, name, df, V_avg):
+    """Shade and name the regions of big averaging error (> REL_OK) the paper names: near
+    phi10 = phi30 (A1, A2, B1, B2) and near |phi10 - phi30| = pi (C)."""
+    x = df[LINES[name]["vary"]].to_numpy()
+    big = line_rel(V_avg, df["V"].to_numpy()) > REL_OK
+    near = phases_equal(df["phi10"].to_numpy(), df["phi30"].to_numpy())
+    opp = phases_opposite(df["phi10"].to_numpy(), df["phi30"].to_numpy())
+    first = True
+    for label, region in zip(REGIONS[name], (near, opp)):
+        if label is None:
+            continue
+        # one span per stretch of the region: from its first to its last point of big error
+        spans = []
+        for a, b in _intervals(x, region):
+            inside = big & (x >= a) & (x <= b)
+            if inside.any():
+                h = (x[1] - x[0]) / 2
+                spans.append((x[inside].min() - h, x[inside].max() + h))
+        for a, b in spans:
+            ax.axvspan(a, b, color="C1", alpha=0.15, lw=0,
+                       label=f"error > {REL_OK:.0%} (regions named as in the paper)" if first else None)
+            ax.text((a + b) / 2, 0.98, label, transform=ax.get_xaxis_transform(), ha="center", va="top",
+                    fontsize=10, fontweight="bold", color="C1")
+            first = False
 
 
 # ---------------------------------------------------------------- Figs. 2 and 5
 
-def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
+def _line_figure(path, name, label, sweeps, avg_lines, avg_pts, rk4=None):
     line = LINES[name]
     df, av = sweeps[name], avg_lines[name]
     vary = line["vary"]
@@ -69,18 +117,21 @@ def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
     invalid = np.array([not r.valid for r in av.results])
     ax.fill_between(av.x, 0, 1, where=invalid, transform=ax.get_xaxis_transform(), color="0.9",
                     lw=0, label="conditions (21) violated")
+    _mark_regions(ax, name, df, avg_pts[name])
     # averaging: stable solutions as branches (j-th smallest V at each x), unstable as x
     nb = max((len(r.stable_solutions()) for r in av.results), default=0)
     for j in range(nb):
         y = np.array([sorted(s.V for s in r.stable_solutions())[j] if len(r.stable_solutions()) > j
                       else np.nan for r in av.results])
-        ax.plot(av.x, y, "-", color="C0", lw=1.6, label="averaging (stable)" if j == 0 else None)
+        # on top of the dots, so the curve stays visible where the two coincide
+        ax.plot(av.x, y, "-", color="C0", lw=1.6, zorder=4, label="averaging (stable)" if j == 0 else None)
     un = [(x, s.V) for x, r in zip(av.x, av.results) for s in r.solutions if not s.stable]
     if un:
         ax.plot(*np.array(un).T, "x", color="C0", ms=3, alpha=0.5, label="averaging (unstable)")
     stick = sticks(df[["stuck_fraction_1", "stuck_fraction_2", "stuck_fraction_3"]].max(axis=1))
-    ax.plot(df[vary][~stick], df["V"][~stick], "o", color="k", ms=3.5, label="FMU (exact), no stick")
-    ax.plot(df[vary][stick], df["V"][stick], "o", mfc="none", color="C3", ms=4.5,
+    ax.plot(df[vary][~stick], df["V"][~stick], "o", color="k", ms=3.2, alpha=0.55, zorder=3,
+            label="FMU (exact), no stick")
+    ax.plot(df[vary][stick], df["V"][stick], "o", mfc="none", color="C3", ms=4.5, zorder=3,
             label=f"FMU (exact), a module sticks > {STICK_MIN:.0%}")
     if rk4 is not None:
         ax.plot(rk4["line_x"], rk4["line_rk4"], "+", color="C2", ms=8, mew=1.3,
@@ -98,20 +149,20 @@ def _line_figure(path, name, label, sweeps, avg_lines, rk4=None):
     _save(fig, path)
 
 
-def fig02a(path, *, sweeps, avg_lines, rk4, **_):
-    _line_figure(path, "fig02a", "2(a)", sweeps, avg_lines, rk4)
+def fig02a(path, *, sweeps, avg_lines, avg_pts, rk4, **_):
+    _line_figure(path, "fig02a", "2(a)", sweeps, avg_lines, avg_pts, rk4)
 
 
-def fig02b(path, *, sweeps, avg_lines, **_):
-    _line_figure(path, "fig02b", "2(b)", sweeps, avg_lines)
+def fig02b(path, *, sweeps, avg_lines, avg_pts, **_):
+    _line_figure(path, "fig02b", "2(b)", sweeps, avg_lines, avg_pts)
 
 
-def fig05a(path, *, sweeps, avg_lines, **_):
-    _line_figure(path, "fig05a", "5(a)", sweeps, avg_lines)
+def fig05a(path, *, sweeps, avg_lines, avg_pts, **_):
+    _line_figure(path, "fig05a", "5(a)", sweeps, avg_lines, avg_pts)
 
 
-def fig05b(path, *, sweeps, avg_lines, **_):
-    _line_figure(path, "fig05b", "5(b)", sweeps, avg_lines)
+def fig05b(path, *, sweeps, avg_lines, avg_pts, **_):
+    _line_figure(path, "fig05b", "5(b)", sweeps, avg_lines, avg_pts)
 
 
 # ---------------------------------------------------------------- Figs. 3 and 4
@@ -205,7 +256,7 @@ def _eta_pair(path, wa, wb, label):
         ax.set_ylabel("$\\eta_1$, $\\eta_2$")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
-    fig.suptitle(f"Fig. {label}: time histories of $\\eta_1$ (solid) and $\\eta_2$ (dot-dashed), "
+    fig.suptitle(f"Fig. {label}: time histories of $\\eta_1$ (solid) and $\\eta_2$ (dot-dashed)\n"
                  f"{_pstr(wa.params, with_k=False)}", fontsize=10)
     _save(fig, path)
 
@@ -220,8 +271,8 @@ def fig13(path, *, wins, **_):
 
 # ---------------------------------------------------------------- Fig. 16
 
-def _family(path, sweeps, cfg, kmin, kmax, label):
-    df = sweeps["fig16"]
+def _family(path, sweeps, cfg, kmin, kmax, label, name="fig16", note=""):
+    df = sweeps[name]
     ks = [k for k in sorted(df["k"].unique()) if kmin < k < kmax]
     fig, ax = plt.subplots(figsize=(9, 5), layout="constrained")
     cmap = plt.get_cmap("viridis")
@@ -239,7 +290,7 @@ def _family(path, sweeps, cfg, kmin, kmax, label):
     if kmin > 0.4:
         ax.axhline(0.1, color="C1", lw=0.8, ls="--")
     p = df.iloc[0]
-    ax.set_title(f"Fig. 16({label}): $V_s$ (FMU) for k in ({kmin:g}, {kmax:g}), $\\phi_{{20}}$ = 0, "
+    ax.set_title(f"Fig. 16({label}){note}: $V_s$ (FMU) for k in ({kmin:g}, {kmax:g}), $\\phi_{{20}}$ = 0, "
                  f"$\\phi_{{30}}$ = {PHI30_FAMILY:g}\n$\\varepsilon$ = {p.eps:.4f}, $\\beta$ = {p.beta:.3f}, "
                  f"$\\Omega$ = {p.Omega:g}", fontsize=10)
     ax.set_xlabel("$\\phi_{10}$ (rad)")
@@ -261,6 +312,10 @@ def fig16b(path, *, sweeps, cfg, **_):
 
 def fig16c(path, *, sweeps, cfg, **_):
     _family(path, sweeps, cfg, 0.5, 1.0, "c")
+
+
+def fig16_fminus08(path, *, sweeps, cfg, **_):
+    _family(path, sweeps, cfg, 0.0, 1.0, "a", name="fig16_fminus08", note=" rerun with f- = 0.8 as printed")
 
 
 # ---------------------------------------------------------------- Figs. 17 and 18
@@ -322,6 +377,7 @@ FIGURES = {
     "fig16a": (fig16a, "V_s over phi10 for k in (0, 1)"),
     "fig16b": (fig16b, "V_s over phi10 for k in (0, 0.5)"),
     "fig16c": (fig16c, "V_s over phi10 for k in (0.5, 1)"),
+    "fig16_fminus08": (fig16_fminus08, "Fig. 16(a) with f- = 0.8 as printed (claim S15)"),
     "fig17": (fig17, "V(t), uncontrolled vs optimal"),
     "fig18": (fig18, "module velocities, uncontrolled vs optimal"),
 }

@@ -32,7 +32,7 @@ from ...rules import averaging_window, correlation
 from ...sweep import grid, run_sweep
 from ...theory.averaging import eta_from_averaging, solve, solve_line
 from . import claims, figures, report
-from .cases import CASES, KSCAN_POINTS, LINES, PHI30_FAMILY, fminus08, params_of
+from .cases import CASES, KSCAN_POINTS, LINES, PHASE_SHIFT_POINTS, PHASE_SHIFTS, PHI30_FAMILY, fminus08, params_of
 from .rk4 import steady_state_rk4
 
 TWO_PI = 2 * math.pi
@@ -122,6 +122,10 @@ def sweep_table(cfg: Config) -> pd.DataFrame:
         t["phi30"] = t["phi10"]
         parts.append(t.assign(set=f"diag_k{int(round(k * 100))}"))
     eps8, beta8 = fminus08()
+    # Fig. 16 as printed, f- = 0.8 (claim S15), on every other k and half the phases
+    fam8 = grid({"phi20": 0.0, "phi30": PHI30_FAMILY, "eps": eps8, "beta": beta8, **common},
+                {"k": list(cfg.k_family[::2]), "phi10": np.linspace(0.0, TWO_PI, cfg.n_family // 2 + 1)})
+    parts.append(fam8.assign(set="fig16_fminus08"))
     for phi in (CASES["uncontrolled"][1], CASES["optimal"][1]):
         parts.append(grid({"phi10": phi[0], "phi20": phi[1], "phi30": phi[2], "k": 0.25,
                            "eps": eps8, "beta": beta8, **common}, {}).assign(set="fminus08"))
@@ -251,8 +255,9 @@ def window_metrics(w: Window) -> dict:
     e1, e2 = w.col("eta[1]"), w.col("eta[2]")
     m["eta_corr"] = correlation(e1, e2)
     m["eta_amp_1"], m["eta_amp_2"] = float(np.abs(e1 - e1.mean()).max()), float(np.abs(e2 - e2.mean()).max())
-    v1, v3 = w.col("module[1].v"), w.col("module[3].v")
+    v1, v2, v3 = w.col("module[1].v"), w.col("module[2].v"), w.col("module[3].v")
     m["v13_corr"] = correlation(v1, v3)
+    m["v12_corr"], m["v23_corr"] = correlation(v1, v2), correlation(v3, v2)
     m["v_spread"] = float(max(np.abs(w.col(f"module[{i}].v") - w.col("module[2].v")).max() for i in (1, 3)))
     m["P_actuator"] = float((w.col("W_actuator")[-1] - w.col("W_actuator")[0]) / span)
     m["P_friction"] = float((w.col("W_friction")[-1] - w.col("W_friction")[0]) / span)
@@ -261,7 +266,8 @@ def window_metrics(w: Window) -> dict:
     t, Om = w.col("time"), w.params.Omega
     m["fund_eta_1"] = _fundamental(t, e1, Om)
     m["fund_eta21"] = _fundamental(t, e2 - e1, Om)
-    m["fund_v2_rel"] = _fundamental(t, w.col("module[2].v") - V, Om)
+    for i in (1, 2, 3):
+        m[f"fund_v{i}_rel"] = _fundamental(t, w.col(f"module[{i}].v") - V, Om)
     for i in range(1, N_MODULES + 1):
         m[f"fund_F_{i}"] = _fundamental(t, w.col(f"module[{i}].F"), Om)
     return m
@@ -296,6 +302,23 @@ def histories(cfg: Config) -> dict[str, Window]:
         w.metrics = window_metrics(w)
         w.metrics.update(eta_error(w))
         out[name] = w
+    return out
+
+
+def checks(cfg: Config) -> dict:
+    """Extra numbers some claims need: a fine k scan for the averaging's situations
+    (T3), and V_s with every phase shifted by the same angles (R1)."""
+    out = {"k_fine": np.round(np.arange(0.01, 1.0001, 0.01 if cfg.name == "full" else 0.03), 2)}
+    rows = []
+    for k, phi in PHASE_SHIFT_POINTS:
+        def one(ph):
+            p = params_of(k, ph)
+            V = steady_state(p, cfg.t_settle, cfg.periods).V
+            best = solve(p.eps, p.beta, p.Omega, p.k, p.phi).nearest_stable(V)
+            return tuple(ph), V, None if best is None else best.V
+        shifted = [tuple((x + d) % TWO_PI for x in phi) for d in PHASE_SHIFTS]
+        rows.append((one(phi), [one(ph) for ph in shifted]))
+    out["phase_shift"] = rows
     return out
 
 
@@ -349,15 +372,18 @@ def main(argv=None) -> int:
         print(f"    Fig. 17 {name}: k = {k}, phi = {phi}: V_s = {r.V:.5f} (paper {paper})", flush=True)
     with prog.step("RK4 h = 0.01 (the paper's method) vs FMU"):
         rk4 = rk4_study(cfg, prog)
+    with prog.step("averaging k scan, shifted phases"):
+        extra = checks(cfg)
     figs = figures.FIGURES
     made = []
     for fname, (func, what) in figs.items():
         with prog.step(f"{fname}: {what}"):
-            func(fig_dir / f"{fname}.png", sweeps=sweeps, avg_lines=avg_lines, wins=wins, rk4=rk4, cfg=cfg)
+            func(fig_dir / f"{fname}.png", sweeps=sweeps, avg_lines=avg_lines, wins=wins, rk4=rk4, cfg=cfg,
+                 avg_pts=avg_pts)
             made.append(fname)
     with prog.step("claims -> REPORT.md"):
         found = claims.build_claims(sweeps=sweeps, avg_pts=avg_pts, avg_lines=avg_lines, wins=wins,
-                                     rk4=rk4, cfg=cfg)
+                                    rk4=rk4, cfg=cfg, checks=extra)
         report.write_report(out / "REPORT.md", found, cfg=cfg, figures=made, timings=prog.times,
                             total=prog.total, fig_dir=fig_dir, wins=wins)
     n_agree = sum(c.verdict == "agreed" for c in found)
