@@ -11,7 +11,20 @@ from vibrodrive.paper.fang_xu_2012 import claims as C
 REPORT = Path(__file__).resolve().parents[3] / "results" / "REPORT.md"
 # The verdicts of results/REPORT.md as committed, by claim id: regenerating results/ with
 # code or rules that change a verdict fails here until the pin is updated on purpose.
-FULL_VERDICTS = {}
+FULL_VERDICTS = {
+    "T1": "disagreed", "T2": "agreed", "T3": "disagreed", "R1": "agreed", "P1": "disagreed",
+    "P2": "agreed", "P3": "disagreed", "N1": "agreed", "A-2a": "agreed", "A-2b": "agreed",
+    "A-2a-stick": "disagreed", "A-2b-stick": "disagreed", "A-diag": "agreed", "B1": "agreed", "B-5a-trend": "agreed",
+    "B-5b-trend": "agreed", "B-5a-B": "disagreed", "B-5b-B": "disagreed", "B-5a-C": "disagreed", "B-5b-C": "disagreed",
+    "B-5a-rest": "disagreed", "B-5b-rest": "disagreed", "K0": "agreed", "E1": "agreed", "M1a": "agreed",
+    "M1h": "disagreed", "M1b": "disagreed", "M1c": "agreed", "M1d": "agreed", "M1e": "agreed",
+    "M1f": "agreed", "M1g": "agreed", "M2a": "agreed", "M2b": "agreed", "M2c": "agreed",
+    "M2d": "disagreed", "M2e": "agreed", "M2f": "agreed", "K1": "disagreed", "K2": "agreed",
+    "K3": "disagreed", "S1": "agreed", "S2": "agreed", "S3": "agreed", "S4": "agreed",
+    "S4b": "disagreed", "S5": "agreed", "S6": "agreed", "S7": "disagreed", "S8": "agreed",
+    "S9": "agreed", "S10": "agreed", "S11": "agreed", "S12": "agreed", "S13": "agreed",
+    "S13b": "agreed", "S14": "disagreed", "S15": "disagreed", "K4": "disagreed",
+}
 
 
 def test_every_claim_is_registered_once_with_a_kind_that_has_a_rule():

@@ -25,7 +25,7 @@ QUICK_VERDICTS = {
     "M1h": "disagreed", "M1b": "disagreed", "M1c": "agreed", "M1d": "agreed", "M1e": "agreed", "M1f": "agreed",
     "M1g": "agreed", "M2a": "agreed", "M2b": "agreed", "M2c": "agreed", "M2d": "disagreed", "M2e": "agreed",
     "M2f": "agreed", "K1": "disagreed", "K2": "agreed", "K3": "disagreed", "S1": "agreed", "S2": "agreed",
-    "S3": "agreed", "S4": "agreed", "S4b": "agreed", "S5": "agreed", "S6": "agreed", "S7": "disagreed",
+    "S3": "agreed", "S4": "agreed", "S4b": "disagreed", "S5": "agreed", "S6": "agreed", "S7": "disagreed",
     "S8": "agreed", "S9": "agreed", "S10": "agreed", "S11": "agreed", "S12": "agreed", "S13": "agreed",
     "S13b": "agreed", "S14": "disagreed", "S15": "disagreed", "K4": "disagreed"}
 

@@ -253,17 +253,22 @@ def _family_table(df):
 
 
 def _family_facts(df) -> dict:
-    """The Sect. 6 statements about a Fig. 16 family: maxima, where they are, module 2 there."""
+    """The Sect. 6 statements about a Fig. 16 family: maxima, where they are, module 2 there.
+    Points that failed (NaN V_s) are left out and counted."""
     ks, phi, tab, st2 = _family_table(df)
-    arg = np.argmax(tab, axis=1)
+    arg = np.nanargmax(tab, axis=1)
     am = phi[arg]
     near_pi = phases_opposite(am, PHI30_FAMILY)
-    opp = phases_opposite(phi, PHI30_FAMILY)
-    st2_opp = np.array([s[opp].max() if opp.any() else math.nan for s in st2])
+    # module 2 at |phi10 - phi30| = pi: per k, the grid point nearest it that did not fail
+    dist = np.where(np.isfinite(tab), np.abs(np.cos((phi - PHI30_FAMILY) / 2)), np.inf)
+    j_pi = np.argmin(dist, axis=1)
+    st2_pi = st2[np.arange(len(ks)), j_pi]
     hi = ks > 0.5
-    return dict(ks=ks, phi=phi, tab=tab, vmax=tab.max(axis=1), am=am, near_pi=near_pi, st2_opp=st2_opp,
-                below01=float(np.mean(tab[hi] < 0.1)) if hi.any() else math.nan,
-                max_hi=float(tab[hi].max()) if hi.any() else math.nan)
+    fin = np.isfinite(tab[hi])
+    return dict(ks=ks, phi=phi, tab=tab, vmax=np.nanmax(tab, axis=1), am=am, near_pi=near_pi, st2_pi=st2_pi,
+                phi_pi=float(phi[j_pi[0]]), failed=int(np.isnan(tab).sum()),
+                below01=float(np.mean(tab[hi][fin] < 0.1)) if fin.any() else math.nan,
+                max_hi=float(np.nanmax(tab[hi])) if fin.any() else math.nan)
 
 
 # ------------------------------------------------------------------ Sect. 3: averaging, Tables 1, 2
@@ -872,10 +877,11 @@ def _s3(run):
 def _s4(run):
     f = _family_facts(run.sweeps["fig16"])
     up = f["ks"] > 0.45
-    ok = bool(np.all(~f["near_pi"][up]) and np.all(sticks(f["st2_opp"][up])))
-    return (", ".join(f"k = {k:g}: max at {a:.2f}, module 2 stuck up to {s:.0%} near pi" for k, a, s in
-                      zip(f["ks"][up], f["am"][up], f["st2_opp"][up])), ok,
-            "the maximum moves away and module 2 sticks near |phi10 - phi30| = pi" if ok else "not for every k > 0.45")
+    ok = bool(np.all(~f["near_pi"][up]) and np.all(sticks(f["st2_pi"][up])))
+    return (f"at phi10 = {f['phi_pi']:.2f} (|phi10 - phi30| = pi): " +
+            ", ".join(f"k = {k:g}: max at {a:.2f}, module 2 stuck {s:.0%}" for k, a, s in
+                      zip(f["ks"][up], f["am"][up], f["st2_pi"][up])), ok,
+            "the maximum moves away and module 2 sticks at |phi10 - phi30| = pi" if ok else "not for every k > 0.45")
 
 
 @claim("S4b", "Sect. 6, Fig. 16", "The maximum leaves |phi10 - phi30| ~ pi (at k ~ 0.45) because of the stick-slip "
@@ -883,13 +889,14 @@ def _s4(run):
 def _s4b(run):
     f = _family_facts(run.sweeps["fig16"])
     moved = ~f["near_pi"]
-    bad = moved & ~sticks(f["st2_opp"])
+    bad = moved & ~sticks(f["st2_pi"])
     ok = bool(moved.any() and not bad.any())
-    return (", ".join(f"k = {k:g}: max at {a:.2f}, module 2 stuck up to {s:.0%} near pi" for k, a, s, m in
-                      zip(f["ks"], f["am"], f["st2_opp"], moved) if abs(k - 0.45) < 0.08 or m and k < 0.55), ok,
-            "wherever the maximum has moved away, module 2 sticks near pi" if ok else
+    return (f"at phi10 = {f['phi_pi']:.2f} (|phi10 - phi30| = pi): " +
+            ", ".join(f"k = {k:g}: max at {a:.2f}, module 2 stuck {s:.1%}" for k, a, s in
+                      zip(f["ks"], f["am"], f["st2_pi"]) if 0.3 < k < 0.6), ok,
+            "wherever the maximum has moved away, module 2 sticks at |phi10 - phi30| = pi" if ok else
             "the maximum has already moved at k = " + ", ".join(f"{k:g}" for k in f["ks"][bad])
-            + " while module 2 does not stick there: the shift starts before the stick-slip")
+            + " while module 2 does not stick at |phi10 - phi30| = pi: the shift starts before the stick-slip")
 
 
 @claim("S5", "Sect. 6, Strategy (1)", "k = f+/f- should be as small as possible to achieve a higher V_s.", "pattern")
@@ -1022,7 +1029,7 @@ def _sect6_holds(family, pair) -> dict:
     f = _family_facts(family)
     lo, up = f["ks"] < 0.45, f["ks"] > 0.45
     return {"S2": f["below01"] >= ALMOST, "S3": bool(np.all(f["near_pi"][lo])),
-            "S4": bool(np.all(~f["near_pi"][up]) and np.all(sticks(f["st2_opp"][up]))),
+            "S4": bool(np.all(~f["near_pi"][up]) and np.all(sticks(f["st2_pi"][up]))), "failed": f["failed"],
             "S7": quoted("", pair[0], "0.107")[0], "S8": quoted("", pair[1], "0.45")[0],
             "max_hi": f["max_hi"], "vmax25": float(f["vmax"][np.argmin(np.abs(f["ks"] - 0.25))])}
 
@@ -1040,7 +1047,9 @@ def _s15(run):
     txt = lambda h: ", ".join(f"{i} {'holds' if h[i] else 'fails'}" for i in ids)
     return (f"Fig. 16 rerun with f- = 0.8 (eps = {f8['eps'].iloc[0]:.4f}, beta = {f8['beta'].iloc[0]:.3f}): max V_s "
             f"for k > 0.5 {h8['max_hi']:.3f}, best V_s at k = 0.25 {h8['vmax25']:.3f}; Fig. 17 pair V_s = {v8[0]:.4f}, "
-            f"{v8[1]:.4f} (quoted 0.107, 0.45); with f- = 0.4: {h4['max_hi']:.3f}, {h4['vmax25']:.3f}", ok,
+            f"{v8[1]:.4f} (quoted 0.107, 0.45); with f- = 0.4: {h4['max_hi']:.3f}, {h4['vmax25']:.3f}"
+            + (f"; {h8['failed']} point(s) of the f- = 0.8 family failed in the FMU and are left out"
+               if h8["failed"] else ""), ok,
             f"with f- = 0.8: {txt(h8)}; with f- = 0.4: {txt(h4)}"
             + ("" if ok else f" ({n8} against {n4} of {len(ids)} hold)" + (
                 ": the figures fit f- = 0.4 (the value of Sects. 4, 5) better, so 0.8 is presumably a misprint; "
