@@ -13,7 +13,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from vibrodrive.parameters import Dimensionless
+from vibrodrive.parameters import Dimensional, Dimensionless
 from vibrodrive.fmu.simulation import simulate, steady_state, steady_state_model_exchange
 
 STICK_SLIP = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))  # module 2 sticks
@@ -161,6 +161,21 @@ def test_chattering_regression_k075_phi003(fmu):
     indicator re-evaluated at the rounded event time fell back across zero."""
     r = steady_state(STICK_SLIP, tolerance=1e-8, fmu=fmu)
     assert r.converged
+
+
+def test_module_left_exactly_on_the_friction_limit_does_not_chatter(fmu):
+    """Used to stop with 'more than 1000 events at t = 2.5059': the root finder left
+    modules 1 and 2 with F == F+ to the last bit; the stick test sent them forward
+    (F - F+ >= 0), the rest rule back to stuck (F > F+ needed to slide), forever.
+    phi10 = 2 pi and phi10 = 0 are the same gait: their V_s must agree."""
+    base = Dimensional(f_minus=0.8, f_plus=0.76)
+    wrapped = Dimensional(f_minus=0.8, f_plus=0.76, phi0=(2 * math.pi, 0.0, 3.1)).to_dimensionless()
+    plain = Dimensional(f_minus=0.8, f_plus=0.76, phi0=(0.0, 0.0, 3.1)).to_dimensionless()
+    a = steady_state(wrapped, t_settle=100.0, periods=4, fmu=fmu)
+    b = steady_state(plain, t_settle=100.0, periods=4, fmu=fmu)
+    assert base.f_plus / base.f_minus == pytest.approx(0.95)
+    assert a.V == pytest.approx(b.V, rel=1e-9, abs=1e-12) and a.switches == b.switches
+    assert a.stuck_fraction[1] > 0.1   # module 2 sticks: the case exercises the stick test
 
 
 def test_driver_reuse_gives_identical_results(fmu):

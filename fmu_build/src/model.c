@@ -259,10 +259,15 @@ void model_event_indicator_rates(const Model *model, double tau, const double *y
     }
 }
 
-/* Mode of a module at rest (stuck, or a slide that has just ended) under force F. */
+/* Mode of a module at rest (stuck, or a slide that has just ended) under force F.
+ * The stuck domain is open, -F- < F < F+, as the stick test of update_modes and
+ * modes_consistent have it: a module at rest exactly on a limit slides.  With a
+ * closed domain here (F > F+ to slide) a module that the root finder left with
+ * F == F+ to the last bit went stuck -> forward (F - F+ >= 0) -> stuck (rest
+ * rule) forever at one instant (k = 0.95, phi = (2 pi, 0, 3.1), f- = 0.8). */
 static int rest_mode(const Parameters *p, double F) {
-    if (F > model_F_plus(p)) return MODE_FORWARD;
-    if (F < -model_F_minus(p)) return MODE_BACKWARD;
+    if (F >= model_F_plus(p)) return MODE_FORWARD;
+    if (F <= -model_F_minus(p)) return MODE_BACKWARD;
     return MODE_STUCK;
 }
 
