@@ -1,0 +1,653 @@
+"""Periodic steady states by shooting on the stroboscopic map (SPEC section 9).
+
+The state sampled at t = n T, T = 2 pi / Omega, is the relative state
+z = (eta_1, eta_2, v_1, v_2, v_3) with the modes; positions enter only through the
+spring stretches, so z_{n+1} = P(z_n) and a fixed point of P^p is a periodic steady
+state of period p T whose centre drifts at V_s = (X(pT) - X(0)) / (pT).
+
+* P itself is evaluated by the FMU's own numerics: one co-simulation run of p periods
+  from start values module[i].x (chosen so that X(0) = 0) and module[i].v; the FMU picks
+  each module's initial mode from the sign of v_i, and from F_i(0) when v_i = 0.
+* Its Jacobian (the monodromy matrix) is exact: within one mode combination the flow
+  is linear, so `LinearFlow` propagates the state and its sensitivity with matrix
+  exponentials of an augmented system (state, sin Omega t, cos Omega t, 1), locates
+  every switch on that exact solution, and multiplies the segment sensitivities with
+  the saltation matrices of SPEC section 9 (I for stuck -> sliding, I - e e^T for
+  sliding -> stuck, I + (a+/a- - 1) e e^T for a direct reversal).  Finite differences
+  of P appear only in the tests, as a cross-check.
+* A module stuck at the sampling instant has v_i = 0 whatever the perturbation: its row
+  and column of the monodromy matrix vanish (a zero Floquet multiplier) and its v_i is
+  not a coordinate of the map.  Newton therefore works on the sliding coordinates only:
+  v_i of every module that the last evaluation of P left stuck at the end of the period
+  is set to 0 and removed from the unknowns, and the remaining square system
+  (J - I)[U, U] dz_U = -r_U is solved (least squares if it is singular).
+* Grazing (a module arriving at rest with zero deceleration, or the force touching a
+  stick threshold tangentially, grad h . f -> 0) is detected and labelled; no saltation
+  is divided through it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .parameters import N_MODULES, Dimensionless
+
+N_Z = 5            # eta_1, eta_2, v_1, v_2, v_3
+N_AUG = 9          # + X, sin(Omega t), cos(Omega t), 1
+IX, IS, IC, I1 = 5, 6, 7, 8
+V_INDEX = (2, 3, 4)
+MODE_NAME = {1: "F", 0: "S", -1: "B"}
+GRID = 128         # root-search cells per excitation period
+TAYLOR = 14        # terms of the series of exp(M delta), |M delta| < 0.2
+
+
+_S = np.linspace(0.0, 1.0, 9)[:, None]
+_HERMITE = (2 * _S**3 - 3 * _S**2 + 1, _S**3 - 2 * _S**2 + _S, -2 * _S**3 + 3 * _S**2, _S**3 - _S**2)
+_CELL = np.linspace(0.0, 1.0, 17)
+
+
+def _expm_small(M: np.ndarray, d: float) -> np.ndarray:
+    """exp(M d) by its Taylor series; used only for |M d| well below 1."""
+    n = M.shape[0]
+    E = np.eye(n)
+    term = np.eye(n)
+    Md = M * d
+    for j in range(1, TAYLOR + 1):
+        term = term @ Md / j
+        E = E + term
+    return E
+
+
+@dataclass
+class Event:
+    """Mode changes of one or more modules at the same instant."""
+    t: float                  # time since the start of the propagation
+    modules: tuple            # module indices 0..2
+    before: tuple             # modes before
+    after: tuple              # modes after
+    rate: tuple               # grad h . f_- (+ dh/dt) of each switching indicator
+    grazing: bool = False
+
+
+@dataclass
+class Propagation:
+    """Exact piecewise-linear solution over one propagation and its sensitivity."""
+    z: np.ndarray             # state at the end
+    modes: tuple              # modes at the end
+    X: float                  # centre-of-mass drift over the propagation
+    J: np.ndarray             # d z_end / d z_start (5 x 5)
+    events: list
+    stuck_time: np.ndarray    # per module
+    near_grazing: list = field(default_factory=list)   # (t, module, min |h|) of indicators touching 0
+
+
+@dataclass
+class ModeData:
+    M: np.ndarray
+    powers: np.ndarray        # exp(M k h), k = 0..grid
+    C: np.ndarray             # indicator rows
+    CP: np.ndarray            # [C; C M] exp(M k h), stacked for all k
+    CS: np.ndarray            # C M^i / i!
+    owner: np.ndarray         # module of each indicator
+    n_ind: int
+
+
+class LinearFlow:
+    """Mode-wise linear flow of the dimensionless equations (10)-(13), exact.
+
+    Augmented state Y = (eta_1, eta_2, v_1, v_2, v_3, X, sin Omega t, cos Omega t, 1),
+    Y' = M(modes) Y, so Y(t0 + tau) = exp(M tau) Y(t0) in each mode combination."""
+
+    def __init__(self, params: Dimensionless, grid: int = GRID, graze_tol: float = 1e-7):
+        self.p = params
+        self.D = params.eps * params.beta * params.Omega ** 2
+        self.T = params.period
+        self.h = self.T / grid
+        self.grid = grid
+        # grazing: |grad h . f| below graze_tol times the friction scale eps
+        self.graze = graze_tol * params.eps
+        self._cache: dict = {}
+        phi = params.phi
+        # F_i as a row on Y: springs + drive D sin(Omega t + phi_i)
+        self.Frow = np.zeros((N_MODULES, N_AUG))
+        self.Frow[0, 0] = 1.0
+        self.Frow[1, 0], self.Frow[1, 1] = -1.0, 1.0
+        self.Frow[2, 1] = -1.0
+        for i in range(N_MODULES):
+            self.Frow[i, IS] = self.D * math.cos(phi[i])
+            self.Frow[i, IC] = self.D * math.sin(phi[i])
+
+    def friction(self, mode: int) -> float:
+        """eps r of a sliding module (SPEC section 2)."""
+        return self.p.eps * (self.p.k if mode > 0 else -1.0)
+
+    def matrix(self, modes) -> np.ndarray:
+        M = np.zeros((N_AUG, N_AUG))
+        M[0, 3], M[0, 2] = 1.0, -1.0
+        M[1, 4], M[1, 3] = 1.0, -1.0
+        for i, m in enumerate(modes):
+            if m != 0:
+                M[2 + i] = self.Frow[i]
+                M[2 + i, I1] -= self.friction(m)
+        M[IX, 2:5] = 1.0 / N_MODULES
+        M[IS, IC] = self.p.Omega
+        M[IC, IS] = -self.p.Omega
+        return M
+
+    def _mode_data(self, modes):
+        """M, exp(M k h) for k = 0..grid and the indicator rows (oriented: > 0 inside the
+        mode), projected on the grid and on the series of exp(M tau)."""
+        key = tuple(modes)
+        got = self._cache.get(key)
+        if got is not None:
+            return got
+        M = self.matrix(modes)
+        step = _expm_small(M, self.h)
+        # exp(M k h) for k = 0..grid by doubling: [L+1, 2L] = exp(M L h) @ [1, L]
+        powers = np.empty((self.grid + 1, N_AUG, N_AUG))
+        powers[0] = np.eye(N_AUG)
+        powers[1] = step
+        L = 1
+        while L < self.grid:
+            n = min(L, self.grid - L)
+            powers[L + 1:L + 1 + n] = powers[L] @ powers[1:1 + n]
+            L += n
+        rows, owner = [], []
+        for i, m in enumerate(modes):
+            if m == 0:
+                up = -self.Frow[i].copy()
+                up[I1] += self.p.eps * self.p.k      # eps k - F_i > 0 while stuck
+                down = self.Frow[i].copy()
+                down[I1] += self.p.eps               # F_i + eps > 0 while stuck
+                rows += [up, down]
+                owner += [i, i]
+            else:
+                r = np.zeros(N_AUG)
+                r[2 + i] = float(m)                  # m v_i > 0 while sliding
+                rows.append(r)
+                owner.append(i)
+        C = np.array(rows)
+        n_ind = len(C)
+        # indicator values and slopes on the grid: one matrix-vector product per segment
+        CP = (np.vstack([C, C @ M]) @ powers).reshape(-1, N_AUG)
+        # series of each indicator about a cell start: c M^i / i!
+        ser = np.empty((TAYLOR + 1, N_AUG, N_AUG))
+        ser[0] = np.eye(N_AUG)
+        for i in range(1, TAYLOR + 1):
+            ser[i] = ser[i - 1] @ M / i
+        CS = np.swapaxes(C @ ser, 0, 1)
+        got = ModeData(M, powers, C, CP, CS, np.array(owner), n_ind)
+        self._cache[key] = got
+        return got
+
+    def initial_modes(self, z, t0: float = 0.0) -> tuple:
+        """The FMU's rule: the sign of v_i, and the rest rule on F_i(t0) when v_i = 0."""
+        Y = self.augment(z, t0)
+        F = self.Frow @ Y
+        modes = []
+        for i in range(N_MODULES):
+            v = z[2 + i]
+            modes.append(1 if v > 0 else -1 if v < 0 else self.rest_mode(F[i]))
+        return tuple(modes)
+
+    def rest_mode(self, F: float) -> int:
+        if F > self.p.eps * self.p.k:
+            return 1
+        if F < -self.p.eps:
+            return -1
+        return 0
+
+    def augment(self, z, t0: float) -> np.ndarray:
+        Y = np.zeros(N_AUG)
+        Y[:N_Z] = z
+        Y[IS], Y[IC], Y[I1] = math.sin(self.p.Omega * t0), math.cos(self.p.Omega * t0), 1.0
+        return Y
+
+    def propagate(self, z0, duration: float, modes=None, t0: float = 0.0,
+                  max_events: int = 10_000) -> Propagation:
+        """Exact solution from z0 at time t0 over `duration`, with d z / d z0."""
+        z0 = np.asarray(z0, float)
+        modes = tuple(modes) if modes is not None else self.initial_modes(z0, t0)
+        Y = self.augment(z0, t0)
+        J = np.eye(N_Z)
+        t = 0.0
+        events, near = [], []
+        stuck = np.zeros(N_MODULES)
+        for _ in range(max_events):
+            md = self._mode_data(modes)
+            rest = duration - t
+            if rest <= 0:
+                break
+            n = min(int(math.ceil(rest / self.h - 1e-12)), self.grid)
+            hit = self._first_root(Y, md, rest, n, near, t)
+            tau = min(rest, n * self.h) if hit is None else hit[0]
+            E = self._expm(md, tau)
+            Y = E @ Y
+            J = E[:N_Z, :N_Z] @ J
+            for i, m in enumerate(modes):
+                if m == 0:
+                    stuck[i] += tau
+            t += tau
+            if hit is not None:
+                modes, S, ev = self._switch(Y, md, modes, t, int(md.owner[hit[1]]))
+                J = S @ J
+                events.append(ev)
+        else:
+            raise RuntimeError(f"more than {max_events} switches in one propagation")
+        return Propagation(Y[:N_Z].copy(), modes, float(Y[IX]), J, events, stuck, near)
+
+    def _expm(self, md, tau):
+        """exp(M tau) from the cached grid powers and a short series."""
+        j = min(int(tau / self.h), self.grid)
+        d = tau - j * self.h
+        if d < 0:
+            j -= 1
+            d = tau - j * self.h
+        return md.powers[j] if d <= 0 else _expm_small(md.M, d) @ md.powers[j]
+
+    def _first_root(self, Y, md, rest, n, near, t_seg):
+        """(tau, indicator) of the first indicator root in (0, rest], or None.
+
+        Each grid cell carries the values and exact slopes at both ends: a change from
+        > 0 to <= 0 is a root; an interior minimum (slopes - then +) whose cubic Hermite
+        estimate comes near zero may hide a root pair, and is searched on the exact
+        series; a minimum inside the grazing band without a root is recorded."""
+        ni = md.n_ind
+        HD = (md.CP[:(n + 1) * 2 * ni] @ Y).reshape(n + 1, 2 * ni)
+        H, dH = HD[:, :ni], HD[:, ni:]
+        pos = H > 0
+        pos[0] |= H[0] == 0          # an indicator reset to 0 by the switch starts inside
+        cross = pos[:-1] & ~pos[1:]
+        dip = (dH[:-1] < 0) & (dH[1:] > 0) & pos[:-1] & pos[1:]
+        dip[0] &= np.abs(H[0]) > self.graze_band()   # just reset by the switch: not a dip
+        if dip.any():
+            jj, mm = np.nonzero(dip)
+            w = self.h
+            cub = (_HERMITE[0] * H[jj, mm] + _HERMITE[1] * (w * dH[jj, mm])
+                   + _HERMITE[2] * H[jj + 1, mm] + _HERMITE[3] * (w * dH[jj + 1, mm]))
+            scale = np.abs(H).max(axis=0) + 1e-300
+            dip[jj, mm] = cub.min(axis=0) < 0.05 * scale[mm]
+        cand = cross | dip
+        cells = np.nonzero(cand.any(axis=1))[0]
+        for j in cells:
+            best = None
+            Yj = md.powers[j] @ Y
+            for m in np.nonzero(cand[j])[0]:
+                r = self._refine(md.CS[m] @ Yj, j, rest, bool(cross[j, m]), near, t_seg, m)
+                if r is not None and (best is None or r < best[0]):
+                    best = (r, m)
+            if best is not None:
+                return best
+        return None
+
+    def _refine(self, q, j, rest, crossing, near, t_seg, m):
+        """Root in cell j of the indicator with series coefficients q about the cell start."""
+        hi = min(self.h, rest - j * self.h)
+        if hi <= 0:
+            return None
+        qr = q[::-1]
+        s = _CELL * hi
+        vals = np.polyval(qr, s)
+        if j == 0 and vals[0] == 0.0:
+            vals[0] = 1e-300
+        first = None
+        for i in range(1, len(s)):
+            if vals[i] <= 0 < vals[i - 1]:
+                first = i - 1
+                break
+        dq = q[1:] * np.arange(1, len(q))
+        dqr = dq[::-1]
+        if first is None:
+            if not crossing:
+                dd = np.polyval(dqr, s)
+                kk = np.nonzero((dd[:-1] < 0) & (dd[1:] >= 0))[0]
+                if len(kk):
+                    a, b = s[kk[0]], s[kk[0] + 1]
+                    for _ in range(50):
+                        mid = 0.5 * (a + b)
+                        a, b = (mid, b) if np.polyval(dqr, mid) < 0 else (a, mid)
+                    hmin = float(np.polyval(qr, 0.5 * (a + b)))
+                    if hmin < self.graze_band():
+                        near.append((float(t_seg + j * self.h + 0.5 * (a + b)), int(m), hmin))
+            return None
+        a, b = float(s[first]), float(s[first + 1])
+        ql, dql = qr.tolist(), dqr.tolist()
+
+        def horner(cs, x):
+            r = 0.0
+            for c in cs:
+                r = r * x + c
+            return r
+
+        x = 0.5 * (a + b)
+        tol = 4e-16 * max(1.0, t_seg + j * self.h)
+        for _ in range(80):
+            fx = horner(ql, x)
+            if fx > 0:
+                a = x
+            else:
+                b = x
+            d = horner(dql, x)
+            xn = x - fx / d if d != 0 else 0.5 * (a + b)
+            if not (a <= xn <= b):
+                xn = 0.5 * (a + b)
+            done = abs(xn - x) <= tol or b - a <= tol
+            x = xn
+            if done:
+                break
+        # land on the far side (h <= 0) so that the switch sees the crossing
+        if horner(ql, x) > 0:
+            x = b
+        return j * self.h + x
+
+    def graze_band(self) -> float:
+        return 1e-9 * max(1.0, self.D)
+
+    def _switch(self, Y, md, modes, t, forced: int):
+        """All modules whose indicator sits at (or past) zero switch now, as one event;
+        `forced` is the module whose root was located."""
+        F = self.Frow @ Y
+        eps, k = self.p.eps, self.p.k
+        tol_F = 1e-10 * max(eps, self.D)
+        tol_v = 1e-12
+        dY = md.M @ Y
+        new = list(modes)
+        S = np.eye(N_Z)
+        who, before, after, rates = [], [], [], []
+        graze = False
+        for i, m in enumerate(modes):
+            if m == 0:
+                dF = self.Frow[i] @ dY
+                if F[i] - eps * k >= -tol_F and (dF >= 0 or i == forced):
+                    new[i] = 1
+                elif F[i] + eps <= tol_F and (dF <= 0 or i == forced):
+                    new[i] = -1
+                else:
+                    continue
+                rate = dF
+            else:
+                v = Y[2 + i]
+                if m * v > tol_v and i != forced:
+                    continue
+                a_minus = F[i] - self.friction(m)
+                rate = m * a_minus
+                new[i] = self.rest_mode(F[i])
+                Y[2 + i] = 0.0
+                if new[i] == 0:
+                    S[2 + i, 2 + i] = 0.0
+                elif new[i] == -m:
+                    a_plus = F[i] - self.friction(new[i])
+                    if abs(a_minus) > self.graze:
+                        S[2 + i, 2 + i] = a_plus / a_minus
+                    else:
+                        graze = True
+                else:
+                    # arrives at rest still driven the same way: only at grazing (SPEC section 3
+                    # restarts the slide at rest)
+                    graze = True
+            if abs(rate) <= self.graze:
+                graze = True
+            who.append(i)
+            before.append(m)
+            after.append(new[i])
+            rates.append(float(rate))
+        return tuple(new), S, Event(t, tuple(who), tuple(before), tuple(after), tuple(rates), graze)
+
+
+def pattern(events, T: float, periods: int = 1) -> list[str]:
+    """Switching pattern per module: the sequence of modes with the switch phases t/T."""
+    out = []
+    for i in range(N_MODULES):
+        seq = [f"{MODE_NAME[b]}->{MODE_NAME[a]}@{ev.t / T:.3f}"
+               for ev in events for mi, b, a in zip(ev.modules, ev.before, ev.after) if mi == i]
+        out.append(" ".join(seq) if seq else "-")
+    return out
+
+
+# ---------------------------------------------------------------------------
+# The stroboscopic map through the FMU, and Newton on it
+
+STATE_OUTPUTS = (["X"] + [f"module[{i}].x" for i in range(1, N_MODULES + 1)]
+                 + [f"module[{i}].v" for i in range(1, N_MODULES + 1)]
+                 + [f"module[{i}].mode" for i in range(1, N_MODULES + 1)]
+                 + [f"module[{i}].switches" for i in range(1, N_MODULES + 1)]
+                 + [f"module[{i}].time_stuck" for i in range(1, N_MODULES + 1)])
+
+
+def positions(z) -> list[float]:
+    """Body positions with spring stretches eta and centre of mass X = 0."""
+    e1, e2 = float(z[0]), float(z[1])
+    x1 = -(2 * e1 + e2) / 3
+    return [x1, x1 + e1, x1 + e1 + e2]
+
+
+def relative_state(x, v) -> np.ndarray:
+    return np.array([x[1] - x[0], x[2] - x[1], v[0], v[1], v[2]], float)
+
+
+@dataclass
+class MapValue:
+    """One evaluation of P^p by the FMU."""
+    z: np.ndarray
+    modes: tuple
+    drift: float              # X(pT) - X(0)
+    switches: tuple           # per module, in the p periods
+    stuck_time: tuple
+
+
+class StroboscopicMap:
+    """P^p: p excitation periods of the FMU from the relative state z at t = 0."""
+
+    def __init__(self, params: Dimensionless, periods: int = 1, tolerance: float = 1e-10, fmu=None):
+        from .simulation import driver
+        if int(periods) != periods or periods < 1:
+            raise ValueError(f"periods must be an integer >= 1, got {periods}")
+        self.params = params
+        self.periods = int(periods)
+        self.duration = self.periods * params.period
+        self.fmu = fmu or driver()
+        self.values = params.to_dimensional().fmu_values()
+        self.values["tolerance"] = tolerance
+        self.evaluations = 0
+
+    def __call__(self, z) -> MapValue:
+        vals = dict(self.values)
+        for i, (x, v) in enumerate(zip(positions(z), z[2:5]), start=1):
+            vals[f"module[{i}].x"] = x
+            vals[f"module[{i}].v"] = float(v)
+        self.fmu.start(vals)
+        self.fmu.advance(self.duration)
+        g = self.fmu.get(STATE_OUTPUTS)
+        self.evaluations += 1
+        n = N_MODULES
+        x, v = g[1:1 + n], g[1 + n:1 + 2 * n]
+        return MapValue(relative_state(x, v), tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]),
+                        float(g[0]), tuple(int(s) for s in g[1 + 3 * n:1 + 4 * n]),
+                        tuple(float(s) for s in g[1 + 4 * n:1 + 5 * n]))
+
+    def from_rest(self, t: float) -> np.ndarray:
+        """The relative state after a settling run from rest to the whole period nearest t."""
+        n = max(1, round(t / self.params.period))
+        self.fmu.start(dict(self.values))
+        self.fmu.advance(n * self.params.period)
+        g = self.fmu.get(STATE_OUTPUTS)
+        self.evaluations += 1
+        return relative_state(g[1:1 + N_MODULES], g[1 + N_MODULES:1 + 2 * N_MODULES])
+
+
+@dataclass
+class PeriodicOrbit:
+    """A fixed point of the stroboscopic map P^p, as found by `shoot`."""
+    params: Dimensionless
+    z: np.ndarray                  # (eta_1, eta_2, v_1, v_2, v_3) at t = 0 mod pT
+    modes: tuple                   # modes at the sampling instant
+    periods: int                   # p: period pT of the relative motion
+    V: float                       # V_s = (X(pT) - X(0)) / (pT), from the FMU
+    converged: bool
+    residual: float                # max |P^p(z) - z| of the FMU map at z
+    iterations: int
+    multipliers: np.ndarray        # eigenvalues of the monodromy matrix
+    monodromy: np.ndarray
+    events: list                   # switches over the p periods (exact flow)
+    pattern: list                  # per module, e.g. "B->F@0.149 F->B@0.827"
+    switches: tuple                # per module over the p periods (FMU)
+    stuck_fraction: tuple          # per module, share of the orbit spent stuck (FMU)
+    stuck_at_sampling: tuple       # modules (1-based) stuck at t = 0, zero multipliers
+    grazing: list                  # labelled grazing switches and near-grazing indicators
+    evaluations: int               # FMU runs spent (map evaluations and settling runs)
+    start: str                     # where Newton started: "averaging", "given", "settled t=..."
+    message: str = ""
+
+    @property
+    def stable(self) -> bool:
+        return bool(len(self.multipliers) and np.abs(self.multipliers).max() < 1.0 and not self.grazing)
+
+    @property
+    def V_s(self) -> float:
+        return self.V
+
+    def to_dict(self) -> dict:
+        return {"V": self.V, "periods": self.periods, "converged": self.converged,
+                "residual": self.residual, "iterations": self.iterations,
+                "z": [float(x) for x in self.z], "modes": list(self.modes),
+                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+                "max_abs_multiplier": float(np.abs(self.multipliers).max()) if len(self.multipliers) else None,
+                "stable": self.stable, "pattern": self.pattern, "switches": list(self.switches),
+                "stuck_fraction": list(self.stuck_fraction),
+                "stuck_at_sampling": list(self.stuck_at_sampling),
+                "grazing": self.grazing, "evaluations": self.evaluations, "start": self.start,
+                "message": self.message,
+                "params": {"eps": self.params.eps, "beta": self.params.beta, "Omega": self.params.Omega,
+                           "k": self.params.k, "phi": list(self.params.phi)}}
+
+
+def averaging_guess(params: Dimensionless):
+    """z at t = 0 from the stable averaging solution of largest V (SPEC section 5), or None."""
+    from .averaging import eta_from_averaging, solve, velocity_coefficients
+    res = solve(params.eps, params.beta, params.Omega, params.k, params.phi)
+    stable = res.stable_solutions()
+    if res.diverged or not stable:
+        return None
+    s = max(stable, key=lambda s: s.V)
+    e1, e2 = eta_from_averaging(s, res.params, 0.0)
+    C, _ = velocity_coefficients(s.a, s.theta, params.eps, params.beta, params.Omega, params.phi)
+    return np.array([float(e1), float(e2), *(s.V + np.asarray(C, float))])
+
+
+def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
+    """Newton on the sliding coordinates with FMU residuals and exact Jacobians.
+
+    Returns (z, map value at z, propagation whose J is at z or nearby, iterations, ok)."""
+    z = np.array(z, float)
+    val = pmap(z)
+    r = val.z - z
+    nr = np.abs(r).max()
+    J_prop, J_at = None, None
+    last_ratio = 0.0
+    for it in range(1, max_iter + 1):
+        stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
+        if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
+            return z, val, J_prop, J_at, it - 1, True
+        if J_prop is None or last_ratio > 0.02:   # keep Newton quadratic
+            J_prop, J_at = flow.propagate(z, pmap.duration), z.copy()
+        A = J_prop.J - np.eye(N_Z)
+        fixed = [2 + i for i in stuck_end]
+        free = [j for j in range(N_Z) if j not in fixed]
+        dz = np.zeros(N_Z)
+        dz[fixed] = -z[fixed]                 # a module the map leaves stuck: v_i = 0 exactly
+        rhs = -r[free] - A[np.ix_(free, fixed)] @ dz[fixed]
+        Af = A[np.ix_(free, free)]
+        try:
+            dz[free] = np.linalg.solve(Af, rhs)
+        except np.linalg.LinAlgError:
+            dz[free] = np.linalg.lstsq(Af, rhs, rcond=None)[0]
+        lam, accepted = 1.0, False
+        for _ in range(6):                   # backtracking on the FMU residual
+            zn = z + lam * dz
+            zn[fixed] = 0.0
+            vn = pmap(zn)
+            rn = vn.z - zn
+            nrn = np.abs(rn).max()
+            if nrn < nr or nrn <= tol:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            return z, val, J_prop, J_at, it, False
+        last_ratio = nrn / nr if nr > 0 else 0.0
+        z, val, r, nr = zn, vn, rn, nrn
+    stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
+    ok = nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end)
+    return z, val, J_prop, J_at, max_iter, ok
+
+
+def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
+          tolerance: float = 1e-10, settle_starts=(60.0, 300.0, 1500.0), fmu=None,
+          flow: LinearFlow | None = None, stable_only: bool = False) -> PeriodicOrbit:
+    """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
+
+    Starts from z0 if given, else from the averaging solution; if Newton does not converge
+    it restarts from the state after settling from rest for each of `settle_starts` time
+    units in turn.  Converged when max |P^p(z) - z| <= tol (the FMU at `tolerance`).
+    stable_only: an orbit with a Floquet multiplier outside the unit circle does not end
+    the search (the attractor is wanted, as a settling run would find it).
+
+    A module that the map leaves stuck at the sampling instant has v_i = 0 there for every
+    nearby start, so its v_i is no coordinate of the map: Newton fixes it at 0 and solves
+    for the remaining (sliding) coordinates; its zero Floquet multiplier is reported."""
+    if not isinstance(params, Dimensionless):
+        raise TypeError("shoot takes Dimensionless parameters")
+    pmap = StroboscopicMap(params, periods, tolerance, fmu)
+    flow = flow or LinearFlow(params)
+    tries = []
+    if z0 is not None:
+        tries.append(("given", lambda: np.asarray(z0, float)))
+    else:
+        tries.append(("averaging", lambda: averaging_guess(params)))
+    for t in settle_starts:
+        tries.append((f"settled t={t:g}", lambda t=t: pmap.from_rest(t)))
+    out = None
+    total_it = 0
+    for label, make in tries:
+        z_start = make()
+        if z_start is None:
+            continue
+        try:
+            z, val, prop, J_at, it, ok = _newton(pmap, flow, z_start, tol, max_iter)
+        except RuntimeError:
+            continue
+        total_it += it
+        out = (label, z, val, prop, J_at, ok)
+        if ok and stable_only:
+            if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-8:
+                prop, J_at = flow.propagate(z, pmap.duration), z.copy()
+                out = (label, z, val, prop, J_at, ok)
+            if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0:
+                continue
+        if ok:
+            break
+    if out is None:
+        raise RuntimeError("no start for Newton")
+    label, z, val, prop, J_at, ok = out
+    if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-8:
+        prop = flow.propagate(z, pmap.duration)
+    T_orbit = pmap.duration
+    J = prop.J
+    mult = np.linalg.eigvals(J)
+    mult = mult[np.argsort(-np.abs(mult))]
+    grazing = [{"t_over_T": ev.t / params.period, "modules": [m + 1 for m in ev.modules],
+                "kind": "switch", "rate": list(ev.rate)} for ev in prop.events if ev.grazing]
+    grazing += [{"t_over_T": t / params.period, "indicator": int(m), "kind": "near", "min_h": h}
+                for t, m, h in prop.near_grazing]
+    modes0 = flow.initial_modes(z)
+    msg = "converged" if ok else "Newton did not converge"
+    return PeriodicOrbit(
+        params=params, z=z, modes=modes0, periods=pmap.periods, V=val.drift / T_orbit,
+        converged=bool(ok), residual=float(np.abs(val.z - z).max()), iterations=total_it,
+        multipliers=mult, monodromy=J, events=prop.events,
+        pattern=pattern(prop.events, params.period, pmap.periods), switches=val.switches,
+        stuck_fraction=tuple(s / T_orbit for s in val.stuck_time),
+        stuck_at_sampling=tuple(i + 1 for i in range(N_MODULES) if modes0[i] == 0),
+        grazing=grazing, evaluations=pmap.evaluations, start=label, message=msg)
