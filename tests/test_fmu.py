@@ -75,7 +75,8 @@ def test_co_simulation_and_model_exchange_agree_on_stick_slip(fmu):
 
 @pytest.mark.parametrize("phi, paper", [((0.0, 0.0, 0.0), 0.107), ((0.0, 0.0, 3.1), 0.45)])
 def test_paper_fig17_velocities(fmu, phi, paper):
-    result = steady_state(Dimensionless(k=0.25, phi=phi), fmu=fmu)
+    # 3000: at the optimum V still moves by 5e-4 between t = 750 and 1500 (not converged)
+    result = steady_state(Dimensionless(k=0.25, phi=phi), t_settle=3000.0, fmu=fmu)
     assert result.converged
     assert result.V == pytest.approx(paper, rel=0.01)
 

@@ -123,7 +123,7 @@ def cmd_steady(args) -> int:
     params = parameters_from(args)
     fmu = _driver(args)
     result = steady_state(params, t_settle=args.t_settle, periods=args.periods,
-                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
+                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu, method=args.method)
     d = result.to_dict()
     if args.json:
         d["parameters"] = _describe(params)
@@ -133,6 +133,12 @@ def cmd_steady(args) -> int:
         print("stuck fraction: " + ", ".join(f"module {i + 1}: {s:.4f}" for i, s in enumerate(result.stuck_fraction)))
         print(f"mode switches in the window: {result.switches} {list(result.switches_per_module)}")
         print(f"window: t = {result.t0:.6g} .. {result.t1:.6g}; converged: {'yes' if result.converged else 'NO'}")
+        if result.orbit:
+            mult = result.orbit["max_abs_multiplier"]
+            print(f"method: shooting; {result.message}; max |Floquet multiplier| = {mult:.6g}")
+            print("switching pattern per module: " + " | ".join(result.orbit["pattern"]))
+        elif result.message:
+            print(f"method: settling; {result.message}")
     return 0
 
 
@@ -268,6 +274,9 @@ def build_parser() -> Parser:
                        description="Simulate with the FMU, settle, and average X over whole periods (SPEC section 4).")
     add_parameter_options(p)
     add_window_options(p)
+    p.add_argument("--method", choices=("settling", "shooting"), default="settling",
+                   help="settling: settle from rest and average (default); shooting: the periodic orbit by "
+                        "Newton on the stroboscopic map, falling back to settling if Newton fails")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=cmd_steady)

@@ -132,6 +132,9 @@ class LinearFlow:
                 M[2 + i] = self.Frow[i]
                 M[2 + i, I1] -= self.friction(m)
         M[IX, 2:5] = 1.0 / N_MODULES
+        for i, m in enumerate(modes):
+            if m == 0:
+                M[:, 2 + i] = 0.0    # a stuck module's v_i is pinned at 0: it drives nothing
         M[IS, IC] = self.p.Omega
         M[IC, IS] = -self.p.Omega
         return M
@@ -211,7 +214,12 @@ class LinearFlow:
         z0 = np.asarray(z0, float)
         modes = tuple(modes) if modes is not None else self.initial_modes(z0, t0)
         Y = self.augment(z0, t0)
+        # a module stuck at the start keeps v_i = 0 under any small perturbation of v_i
+        # (it slides a moment and sticks again): those directions die at once
         J = np.eye(N_Z)
+        for i, m in enumerate(modes):
+            if m == 0:
+                J[2 + i, 2 + i] = 0.0
         t = 0.0
         events, near = [], []
         stuck = np.zeros(N_MODULES)
@@ -651,3 +659,41 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         stuck_fraction=tuple(s / T_orbit for s in val.stuck_time),
         stuck_at_sampling=tuple(i + 1 for i in range(N_MODULES) if modes0[i] == 0),
         grazing=grazing, evaluations=pmap.evaluations, start=label, message=msg)
+
+
+def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
+                          tolerance: float = 1e-8, converge_rtol: float = 1e-3,
+                          converge_atol: float = 1e-5, fmu=None, max_multiplicity: int = 2):
+    """simulation.SteadyState of the stable periodic orbit (period T, else 2T, ...).
+
+    The FMU runs at min(tolerance, 1e-10) for the few periods shooting needs.  When no
+    stable orbit is found, the settling measurement (t_settle, periods) is returned
+    with method "settling" and a message saying that shooting failed."""
+    from .parameters import Dimensional
+    from .simulation import SteadyState, steady_state
+    nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
+    unit = None
+    if isinstance(params, Dimensional):
+        unit = params.length_scale() / params.time_scale
+    why = []
+    for p in range(1, max_multiplicity + 1):
+        try:
+            orbit = shoot(nondim, periods=p, tolerance=min(tolerance, 1e-10), fmu=fmu, stable_only=True)
+        except (RuntimeError, np.linalg.LinAlgError) as e:
+            why.append(f"period {p}T: {e}")
+            continue
+        if orbit.converged and orbit.stable:
+            T = orbit.periods * nondim.period
+            return SteadyState(
+                V=orbit.V, stuck_fraction=orbit.stuck_fraction, switches=int(sum(orbit.switches)),
+                switches_per_module=tuple(orbit.switches), converged=True, V_halves=(orbit.V, orbit.V),
+                t0=0.0, t1=T, V_mps=orbit.V * unit if unit else None, method="shooting",
+                message=f"periodic orbit of period {orbit.periods}T (start: {orbit.start}, "
+                        f"{orbit.evaluations} FMU runs, residual {orbit.residual:.1e})",
+                orbit=orbit.to_dict())
+        why.append(f"period {p}T: " + ("unstable orbit" if orbit.converged else
+                                       f"Newton did not converge (residual {orbit.residual:.1e})"))
+    res = steady_state(params, t_settle=t_settle, periods=periods, tolerance=tolerance,
+                       converge_rtol=converge_rtol, converge_atol=converge_atol, fmu=fmu)
+    res.message = "shooting failed (" + "; ".join(why) + "): settled instead"
+    return res

@@ -84,19 +84,24 @@ class SteadyState:
     stuck_fraction: tuple        # per module: share of the window spent stuck
     switches: int                # mode changes of all modules in the window
     switches_per_module: tuple
-    converged: bool              # the two halves of the window agree
+    converged: bool              # the two halves agree, and so does an earlier window (see steady_state)
     V_halves: tuple
     t0: float
     t1: float
     V_mps: float | None = None   # V_s in m/s, for dimensional parameters
+    V_early: float | None = None  # V over the same number of periods after t_settle/2
+    method: str = "settling"     # "settling", or "shooting" (a periodic orbit, see orbits.py)
+    message: str = ""            # e.g. why shooting fell back to settling
+    orbit: dict | None = None    # the periodic orbit's summary when method == "shooting"
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["stuck_fraction"] = list(self.stuck_fraction)
         d["switches_per_module"] = list(self.switches_per_module)
         d["V_halves"] = list(self.V_halves)
-        if d["V_mps"] is None:
-            del d["V_mps"]
+        for name in ("V_mps", "V_early", "orbit"):
+            if d[name] is None:
+                del d[name]
         return d
 
 
@@ -118,12 +123,20 @@ STEADY_OUTPUTS = (["X"] + [f"module[{i}].time_stuck" for i in range(1, N_MODULES
                   + [f"module[{i}].switches" for i in range(1, N_MODULES + 1)])
 
 
+def early_window(period: float, t_settle: float, periods: int) -> tuple[float, float]:
+    """A window of the same length after t_settle/2: far enough from the main window
+    that a transient still decaying between the two shows up in V."""
+    t0, _, t1 = averaging_window(period, t_settle / 2, periods)
+    return t0, t1
+
+
 def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = 1e-3,
-                   converge_atol: float = 1e-5, V_mps: bool = False) -> SteadyState:
+                   converge_atol: float = 1e-5, V_mps: bool = False, early=None) -> SteadyState:
     """SteadyState from STEADY_OUTPUTS sampled at the window's start, middle and end.
     unit: the dimensionless velocity unit in the samples' units (1 when dimensionless);
     window times are in the samples' time unit, and t0, t1 are reported divided by
-    ts = the time unit (1 when dimensionless)."""
+    ts = the time unit (1 when dimensionless).  early: optional ((e0, e1), (X(e0), X(e1)))
+    of the earlier window; converged then also needs its V to agree."""
     (t0, tm, t1), ts = window
     a, m, b = (np.asarray(x, float) for x in samples)
     V_a, V_b = (m[0] - a[0]) / (tm - t0), (b[0] - m[0]) / (t1 - tm)
@@ -131,32 +144,60 @@ def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = 1e
     V = V_dim / unit
     stuck = (b[1:1 + N_MODULES] - a[1:1 + N_MODULES]) / (t1 - t0)
     sw = np.rint(b[1 + N_MODULES:] - a[1 + N_MODULES:]).astype(int)
-    converged = bool(abs(V_a - V_b) / unit <= converge_rtol * abs(V) + converge_atol)
+
+    def agree(Vx, Vy):
+        return abs(Vx - Vy) / unit <= converge_rtol * abs(V) + converge_atol
+
+    converged = bool(agree(V_a, V_b))
+    V_early = None
+    if early is not None:
+        (e0, e1), (Xe0, Xe1) = early
+        V_early_dim = (Xe1 - Xe0) / (e1 - e0)
+        V_early = float(V_early_dim / unit)
+        converged = converged and bool(agree(V_early_dim, V_dim))
     return SteadyState(V=float(V), stuck_fraction=tuple(float(x) for x in stuck), switches=int(sw.sum()),
                        switches_per_module=tuple(int(x) for x in sw), converged=converged,
                        V_halves=(float(V_a / unit), float(V_b / unit)), t0=t0 / ts, t1=t1 / ts,
-                       V_mps=float(V_dim) if V_mps else None)
+                       V_mps=float(V_dim) if V_mps else None, V_early=V_early)
 
 
 def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
                  tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = 1e-3,
-                 converge_atol: float = 1e-5, fmu: FMUDriver | None = None) -> SteadyState:
+                 converge_atol: float = 1e-5, fmu: FMUDriver | None = None,
+                 method: str = "settling") -> SteadyState:
     """V_s = (X(t1) - X(t0)) / (t1 - t0) over `periods` excitation periods after
-    t_settle (SPEC section 4), both in dimensionless time.  Converged when the
-    two halves of the window give the same V within converge_rtol*|V| + converge_atol."""
+    t_settle (SPEC section 4), both in dimensionless time.  Converged when the two
+    halves of the window, and a window of the same length after t_settle/2, give the
+    same V within converge_rtol*|V| + converge_atol: agreeing halves alone pass while
+    the transient still drifts slowly.
+
+    method="shooting": the periodic orbit itself, by Newton on the stroboscopic map
+    (orbits.steady_state_shooting); it falls back to this settling run when Newton
+    does not converge, and says so in `message`."""
+    if method == "shooting":
+        from .orbits import steady_state_shooting
+        return steady_state_shooting(params, t_settle=t_settle, periods=periods, tolerance=tolerance,
+                                     converge_rtol=converge_rtol, converge_atol=converge_atol, fmu=fmu)
+    if method != "settling":
+        raise ParameterError(f"method must be 'settling' or 'shooting', got {method!r}")
     fmu = fmu or driver()
     dim, ts = _as_dimensional(params)
     nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
     times = tuple(t * ts for t in averaging_window(nondim.period, t_settle, periods))
+    early_t = tuple(t * ts for t in early_window(nondim.period, t_settle, periods))
     fmu.start_dimensional(dim, tolerance)
-    samples = []
-    for t in times:
+    samples, early_X = [], []
+    for t in sorted(set(times + early_t)):
         fmu.advance(t)
-        samples.append(fmu.get(STEADY_OUTPUTS))
+        values = fmu.get(STEADY_OUTPUTS)
+        if t in early_t:
+            early_X.append(values[0])
+        if t in times:
+            samples.append(values)
     # dimensionless velocity unit in m/s: L / time unit
     unit = 1.0 if isinstance(params, Dimensionless) else dim.length_scale() / ts
     return _window_result((times, ts), samples, unit, converge_rtol, converge_atol,
-                          V_mps=not isinstance(params, Dimensionless))
+                          V_mps=not isinstance(params, Dimensionless), early=(early_t, early_X))
 
 
 def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
@@ -170,10 +211,13 @@ def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0,
     from .fmu import default_fmu_path
 
     times = averaging_window(params.period, t_settle, periods)
+    early_t = early_window(params.period, t_settle, periods)
     result = simulate_fmu(str(fmu_path or default_fmu_path()), fmi_type="ModelExchange", solver="CVode",
                           start_values=params.to_dimensional().fmu_values(), stop_time=times[2],
                           relative_tolerance=rtol, output_interval=params.period / samples_per_period,
                           output=list(STEADY_OUTPUTS))
     # the window's times are on the output grid; interp only absorbs rounding of the grid times
     samples = [[np.interp(t, result["time"], result[name]) for name in STEADY_OUTPUTS] for t in times]
-    return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol)
+    early_X = [np.interp(t, result["time"], result["X"]) for t in early_t]
+    return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol,
+                          early=(early_t, early_X))
