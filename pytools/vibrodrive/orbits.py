@@ -39,24 +39,30 @@ N_AUG = 9          # + X, sin(Omega t), cos(Omega t), 1
 IX, IS, IC, I1 = 5, 6, 7, 8
 V_INDEX = (2, 3, 4)
 MODE_NAME = {1: "F", 0: "S", -1: "B"}
-GRID = 128         # root-search cells per excitation period
-TAYLOR = 14        # terms of the series of exp(M delta), |M delta| < 0.2
+GRID = 32          # root-search cells per excitation period
+TAYLOR = 18        # terms of the indicator series in a cell, |M h| < 0.5
 
 
 _S = np.linspace(0.0, 1.0, 9)[:, None]
 _HERMITE = (2 * _S**3 - 3 * _S**2 + 1, _S**3 - 2 * _S**2 + _S, -2 * _S**3 + 3 * _S**2, _S**3 - _S**2)
 _CELL = np.linspace(0.0, 1.0, 17)
+_ORDERS = np.arange(TAYLOR + 1, dtype=float)
+_VANDER = _CELL[:, None] ** _ORDERS
 
 
 def _expm_small(M: np.ndarray, d: float) -> np.ndarray:
-    """exp(M d) by its Taylor series; used only for |M d| well below 1."""
-    n = M.shape[0]
-    E = np.eye(n)
-    term = np.eye(n)
-    Md = M * d
-    for j in range(1, TAYLOR + 1):
-        term = term @ Md / j
-        E = E + term
+    """exp(M d) by its Taylor series in Horner form; used only for |M d| well below 1,
+    with as many terms as bring the remainder below 1e-17."""
+    A = M * d
+    x = float(np.abs(A).sum(axis=1).max())
+    n, term = 1, x
+    while term > 1e-17 and n < 30:
+        n += 1
+        term *= x / n
+    E = np.eye(M.shape[0])
+    I = E
+    for j in range(n, 0, -1):
+        E = I + (A @ E) / j
     return E
 
 
@@ -92,6 +98,7 @@ class ModeData:
     CS: np.ndarray            # C M^i / i!
     owner: np.ndarray         # module of each indicator
     n_ind: int
+    ser: np.ndarray           # M^i / i!, i = 0..TAYLOR: exp(M d) = sum ser[i] d^i for d <= h
 
 
 class LinearFlow:
@@ -181,7 +188,7 @@ class LinearFlow:
         for i in range(1, TAYLOR + 1):
             ser[i] = ser[i - 1] @ M / i
         CS = np.swapaxes(C @ ser, 0, 1)
-        got = ModeData(M, powers, C, CP, CS, np.array(owner), n_ind)
+        got = ModeData(M, powers, C, CP, CS, np.array(owner), n_ind, ser.reshape(TAYLOR + 1, -1))
         self._cache[key] = got
         return got
 
@@ -253,7 +260,13 @@ class LinearFlow:
         if d < 0:
             j -= 1
             d = tau - j * self.h
-        return md.powers[j] if d <= 0 else _expm_small(md.M, d) @ md.powers[j]
+        if d <= 0:
+            return md.powers[j]
+        if d <= self.h:
+            E = (d ** _ORDERS @ md.ser).reshape(N_AUG, N_AUG)
+        else:
+            E = _expm_small(md.M, d)
+        return E @ md.powers[j]
 
     def _first_root(self, Y, md, rest, n, near, t_seg):
         """(tau, indicator) of the first indicator root in (0, rest], or None.
@@ -297,7 +310,7 @@ class LinearFlow:
             return None
         qr = q[::-1]
         s = _CELL * hi
-        vals = np.polyval(qr, s)
+        vals = _VANDER @ (q * hi ** _ORDERS)
         if j == 0 and vals[0] == 0.0:
             vals[0] = 1e-300
         first = None
@@ -533,8 +546,9 @@ class PeriodicOrbit:
 
 def averaging_guess(params: Dimensionless):
     """z at t = 0 from the stable averaging solution of largest V (SPEC section 5), or None."""
-    from .averaging import eta_from_averaging, solve, velocity_coefficients
-    res = solve(params.eps, params.beta, params.Omega, params.k, params.phi)
+    from .averaging import _COARSE, eta_from_averaging, solve, velocity_coefficients
+    # the coarse start grid: a guess needs the attracting root, not every root
+    res = solve(params.eps, params.beta, params.Omega, params.k, params.phi, grid=_COARSE)
     stable = res.stable_solutions()
     if res.diverged or not stable:
         return None
@@ -554,13 +568,19 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
     nr = np.abs(r).max()
     J_prop, J_at = None, None
     last_ratio = 0.0
+    step = None
+    A = None
     for it in range(1, max_iter + 1):
         stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
         if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
             return z, val, J_prop, J_at, it - 1, True
-        if J_prop is None or last_ratio > 0.02:   # keep Newton quadratic
+        if J_prop is None or last_ratio > 0.3:
+            # the exact Jacobian; in between, Broyden's update keeps convergence superlinear
             J_prop, J_at = flow.propagate(z, pmap.duration), z.copy()
-        A = J_prop.J - np.eye(N_Z)
+            A = J_prop.J - np.eye(N_Z)
+        elif step is not None:
+            s, y = step
+            A = A + np.outer(y - A @ s, s) / (s @ s)
         fixed = [2 + i for i in stuck_end]
         free = [j for j in range(N_Z) if j not in fixed]
         dz = np.zeros(N_Z)
@@ -585,6 +605,7 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
         if not accepted:
             return z, val, J_prop, J_at, it, False
         last_ratio = nrn / nr if nr > 0 else 0.0
+        step = (zn - z, rn - r)
         z, val, r, nr = zn, vn, rn, nrn
     stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
     ok = nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end)
@@ -592,13 +613,15 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
 
 
 def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
-          tolerance: float = 1e-10, settle_starts=(60.0, 300.0, 1500.0), fmu=None,
+          tolerance: float = 1e-10, settle_starts=(30.0, "averaging", 300.0, 1500.0), fmu=None,
           flow: LinearFlow | None = None, stable_only: bool = False) -> PeriodicOrbit:
     """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
 
-    Starts from z0 if given, else from the averaging solution; if Newton does not converge
-    it restarts from the state after settling from rest for each of `settle_starts` time
-    units in turn.  Converged when max |P^p(z) - z| <= tol (the FMU at `tolerance`).
+    Starts from z0 if given, then from each of `settle_starts` in turn: the state after
+    settling from rest for that many time units, or "averaging" (the averaging
+    solution's state).  Five periods from rest are enough for Newton on every point of
+    the lines of Figs. 2 and 5.  Converged when max |P^p(z) - z| <= tol (the FMU at
+    `tolerance`).
     stable_only: an orbit with a Floquet multiplier outside the unit circle does not end
     the search (the attractor is wanted, as a settling run would find it).
 
@@ -612,10 +635,11 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     tries = []
     if z0 is not None:
         tries.append(("given", lambda: np.asarray(z0, float)))
-    else:
-        tries.append(("averaging", lambda: averaging_guess(params)))
     for t in settle_starts:
-        tries.append((f"settled t={t:g}", lambda t=t: pmap.from_rest(t)))
+        if t == "averaging":
+            tries.append(("averaging", lambda: averaging_guess(params)))
+        else:
+            tries.append((f"settled t={t:g}", lambda t=t: pmap.from_rest(t)))
     out = None
     total_it = 0
     for label, make in tries:
@@ -629,7 +653,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         total_it += it
         out = (label, z, val, prop, J_at, ok)
         if ok and stable_only:
-            if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-8:
+            if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-7:
                 prop, J_at = flow.propagate(z, pmap.duration), z.copy()
                 out = (label, z, val, prop, J_at, ok)
             if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0:
@@ -639,7 +663,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     if out is None:
         raise RuntimeError("no start for Newton")
     label, z, val, prop, J_at, ok = out
-    if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-8:
+    if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-7:
         prop = flow.propagate(z, pmap.duration)
     T_orbit = pmap.duration
     J = prop.J
