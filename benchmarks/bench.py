@@ -57,6 +57,7 @@ def bench_steady(quick: bool) -> list[str]:
     p = OPTIMUM
     t_ref, r_ref = best_of(lambda: steady_state_reference(p.eps, p.beta, p.Omega, p.k, p.phi, t_settle=1500.0,
                                                           periods=20, rtol=1e-10), 1 if quick else 2)
+    MEASURED["t_ref"] = t_ref
     return [
         "## One steady-state point (issue: foundation)",
         "",
@@ -162,7 +163,72 @@ def bench_sweep(quick: bool) -> list[str]:
     return lines
 
 
-SECTIONS = [bench_steady, bench_averaging, bench_sweep]
+MEASURED: dict = {}   # figures one section hands to another (the solve_ivp point)
+
+
+def bench_shooting(quick: bool) -> list[str]:
+    """Periodic orbits by shooting (orbits.py) against settling, in the same run."""
+    from vibrodrive.averaging import solve, solve_points
+    from vibrodrive.continuation import follow
+    from vibrodrive.reference import steady_state_reference
+    from vibrodrive.simulation import driver
+    driver()
+    reps = 3 if quick else 10
+    rows = []
+    for label, p in [("optimum k = 0.25, phi = (0, 0, 3.1)", OPTIMUM),
+                     ("stick-slip k = 0.75, phi = (0, 0, 3) (module 2 sticks)", Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0)))]:
+        t_set, r_set = best_of(lambda: steady_state(p), reps)
+        t_sh, r_sh = best_of(lambda: steady_state(p, method="shooting"), reps)
+        r_long = steady_state(p, t_settle=6000.0)
+        rows.append(f"| {label} | {t_set * 1e3:.2f} ms | {t_sh * 1e3:.2f} ms | {t_set / t_sh:.1f} | "
+                    f"{r_set.V:.9f} ({'converged' if r_set.converged else 'not converged'}) | {r_sh.V:.9f} "
+                    f"({r_sh.method}) | {r_long.V:.9f} |")
+    n = 32 if quick else 128
+    phi10 = np.linspace(0, 2 * np.pi, n)
+    base = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.0))
+    t_line, br = best_of(lambda: follow(base, "phi1", phi10), 1 if quick else 2)
+    t_ref = MEASURED.get("t_ref")
+    if t_ref is None:
+        t_ref, _ = best_of(lambda: steady_state_reference(OPTIMUM.eps, OPTIMUM.beta, OPTIMUM.Omega, OPTIMUM.k,
+                                                          OPTIMUM.phi, rtol=1e-10), 1)
+    t_line_settle, _ = best_of(lambda: [steady_state(base.with_(phi=(f, 0.0, 3.0))) for f in phi10], 1)
+    phi = np.column_stack([phi10, np.zeros(n), np.full(n, 3.0)])
+    t_one, _ = best_of(lambda: [solve(base.eps, base.beta, base.Omega, 0.25, q) for q in phi], 1)
+    t_pts, _ = best_of(lambda: solve_points(base.eps, base.beta, base.Omega, 0.25, phi), 1 if quick else 3)
+    return [
+        "## Periodic orbits by shooting (issue 9)",
+        "",
+        "Newton on the FMU's stroboscopic map (tolerance 1e-10, residual <= 1e-9), exact monodromy matrix; "
+        "settling: 1500 time units from rest and 20 periods (tolerance 1e-8). Best of "
+        f"{reps} runs each.",
+        "",
+        "| point | settling | shooting | ratio | V_s settling | V_s shooting | V_s settled 6000 |",
+        "|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+        "Target: a steady point at least ten times cheaper than settling.",
+        "",
+        f"The Fig. 2(a) line by shooting, {n} points of phi10 (k = 0.25, phi20 = 0, phi30 = 3), each orbit "
+        f"corrected from the secant prediction of its neighbours (continuation.follow): "
+        f"{t_line:.3f} s ({t_line / n * 1e3:.2f} ms per point, {sum(o.converged for o in br.orbits)} of {n} converged, "
+        f"{sum(o.evaluations for o in br.orbits) / n:.1f} FMU runs per point); the same line by settling, serial: "
+        f"{t_line_settle:.2f} s; one solve_ivp reference point (DOP853, rtol 1e-10): {t_ref:.2f} s. "
+        f"Line by shooting / one solve_ivp point = {t_line / t_ref:.3f} (target <= 0.1).",
+        "",
+        "## Averaging prediction per point (issue 9)",
+        "",
+        f"| what | per point ({n}-point Fig. 2(a) line) |",
+        "|---|---|",
+        f"| averaging.solve, point by point | {t_one / n * 1e3:.2f} ms |",
+        f"| averaging.solve_points, the line in one vectorised pass (results bit-for-bit those of solve) | "
+        f"{t_pts / n * 1e3:.2f} ms |",
+        "",
+        "Target: under 1 ms per point.",
+        "",
+    ]
+
+
+SECTIONS = [bench_steady, bench_shooting, bench_averaging, bench_sweep]
 
 
 def main(argv=None) -> int:
