@@ -317,6 +317,8 @@ def build_parser() -> Parser:
 
     from . import cli_sweep
     cli_sweep.add_parser(sub)
+    from . import cli_orbits
+    cli_orbits.add_parsers(sub)
     return parser
 
 
