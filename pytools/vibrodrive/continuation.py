@@ -172,3 +172,79 @@ def continue_orbit(params: Dimensionless, name: str, stop: float, step: float = 
         h = min(h * 1.5, max_step) if o.iterations <= 3 else (h if o.iterations <= 5 else h / 2)
     br.message = f"{len(br.orbits)} points from {name} = {start:.6g} to {v:.6g}"
     return br
+
+
+def bifurcation_over_Omega(params: Dimensionless, pieces=((0.5, 0.97), (1.03, 1.70), (1.77, 2.5)),
+                           n: int = 60, fmu=None) -> list[Branch]:
+    """V_s of the periodic orbit over Omega, one followed branch per piece between the
+    resonances Omega = 1 and sqrt 3 (where the undamped chain has no bounded orbit)."""
+    return [follow(params, "Omega", np.linspace(a, b, n), fmu=fmu) for a, b in pieces]
+
+
+def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    shown = set()
+
+    def once(label):
+        if label in shown:
+            return None
+        shown.add(label)
+        return label
+
+    for br in branches:
+        x = np.array(br.values)
+        ok = np.array([o.converged for o in br.orbits])
+        V = br.V
+        st = br.stable & ok
+        un = ~br.stable & ok
+        ax.plot(np.where(st, x, np.nan), np.where(st, V, np.nan), "-", color="C0", lw=1.6,
+                label=once("stable orbit"))
+        ax.plot(np.where(un, x, np.nan), np.where(un, V, np.nan), "--", color="C3", lw=1.2,
+                label=once("unstable orbit"))
+        ax.plot(x[un], V[un], ".", color="C3", ms=3)
+        for i, v, kind, detail in br.labels:
+            if kind == "pattern":
+                ax.plot(v, V[i], "o", mfc="none", color="C2", ms=5, label=once("switching pattern changes"))
+            elif kind in ("fold", "flip", "Neimark-Sacker"):
+                ax.plot(v, V[i], "s", color="k", ms=6, label=once("multiplier crosses |mu| = 1"))
+                ax.annotate(kind, (v, V[i]), textcoords="offset points", xytext=(4, 6), fontsize=8)
+            elif kind == "grazing":
+                ax.plot(v, V[i], "x", color="C1", ms=6, label=once("grazing"))
+    for r in (1.0, np.sqrt(3.0)):
+        ax.axvline(r, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("Omega")
+    ax.set_ylabel("V_s (periodic orbit, shooting)")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    import argparse
+    import json
+    from pathlib import Path
+    ap = argparse.ArgumentParser(description="bifurcation diagram of V_s over Omega by shooting and continuation")
+    ap.add_argument("--k", type=float, default=0.25)
+    ap.add_argument("--phi", type=float, nargs=3, default=(0.0, 0.0, 3.1))
+    ap.add_argument("--n", type=int, default=60, help="points per branch piece")
+    ap.add_argument("--out", type=Path, default=Path("results/figures/bifurcation_Omega.png"))
+    args = ap.parse_args(argv)
+    params = Dimensionless(k=args.k, phi=tuple(args.phi))
+    branches = bifurcation_over_Omega(params, n=args.n)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plot_bifurcation(branches, args.out, f"k = {args.k:g}, phi = {tuple(args.phi)}, eps = {params.eps:.4g}, "
+                                         f"beta = {params.beta:.4g}")
+    args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in branches]))
+    for b in branches:
+        print(b.message, [(round(v, 4), k) for _, v, k, _ in b.labels])
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
