@@ -313,27 +313,10 @@ class LinearFlow:
         vals = _VANDER @ (q * hi ** _ORDERS)
         if j == 0 and vals[0] == 0.0:
             vals[0] = 1e-300
-        first = None
-        for i in range(1, len(s)):
-            if vals[i] <= 0 < vals[i - 1]:
-                first = i - 1
-                break
-        dq = q[1:] * np.arange(1, len(q))
+        down = np.nonzero((vals[1:] <= 0) & (vals[:-1] > 0))[0]
+        first = int(down[0]) if len(down) else None
+        dq = q[1:] * _ORDERS[1:]
         dqr = dq[::-1]
-        if first is None:
-            if not crossing:
-                dd = np.polyval(dqr, s)
-                kk = np.nonzero((dd[:-1] < 0) & (dd[1:] >= 0))[0]
-                if len(kk):
-                    a, b = s[kk[0]], s[kk[0] + 1]
-                    for _ in range(50):
-                        mid = 0.5 * (a + b)
-                        a, b = (mid, b) if np.polyval(dqr, mid) < 0 else (a, mid)
-                    hmin = float(np.polyval(qr, 0.5 * (a + b)))
-                    if hmin < self.graze_band():
-                        near.append((float(t_seg + j * self.h + 0.5 * (a + b)), int(m), hmin))
-            return None
-        a, b = float(s[first]), float(s[first + 1])
         ql, dql = qr.tolist(), dqr.tolist()
 
         def horner(cs, x):
@@ -341,6 +324,21 @@ class LinearFlow:
             for c in cs:
                 r = r * x + c
             return r
+
+        if first is None:
+            if not crossing:
+                # the minimum of a dip that stays positive: near-grazing if inside the band
+                i = int(np.argmin(vals))
+                if vals[i] < self.graze_band() + 0.05 * abs(vals).max():
+                    a, b = s[max(i - 1, 0)], s[min(i + 1, len(s) - 1)]
+                    for _ in range(40):
+                        mid = 0.5 * (a + b)
+                        a, b = (mid, b) if horner(dql, mid) < 0 else (a, mid)
+                    hmin = horner(ql, 0.5 * (a + b))
+                    if hmin < self.graze_band():
+                        near.append((float(t_seg + j * self.h + 0.5 * (a + b)), int(m), hmin))
+            return None
+        a, b = float(s[first]), float(s[first + 1])
 
         x = 0.5 * (a + b)
         tol = 4e-16 * max(1.0, t_seg + j * self.h)
