@@ -47,6 +47,7 @@ _S = np.linspace(0.0, 1.0, 9)[:, None]
 _HERMITE = (2 * _S**3 - 3 * _S**2 + 1, _S**3 - 2 * _S**2 + _S, -2 * _S**3 + 3 * _S**2, _S**3 - _S**2)
 _CELL = np.linspace(0.0, 1.0, 17)
 _ORDERS = np.arange(TAYLOR + 1, dtype=float)
+_FACTORIAL = np.array([math.factorial(i) for i in range(TAYLOR + 1)], float)
 _VANDER = _CELL[:, None] ** _ORDERS
 
 
@@ -182,11 +183,17 @@ class LinearFlow:
         n_ind = len(C)
         # indicator values and slopes on the grid: one matrix-vector product per segment
         CP = (np.vstack([C, C @ M]) @ powers).reshape(-1, N_AUG)
-        # series of each indicator about a cell start: c M^i / i!
+        # series of each indicator about a cell start: c M^i / i!; the powers M^i by
+        # doubling, [L, 2L) = M^L @ [0, L)
         ser = np.empty((TAYLOR + 1, N_AUG, N_AUG))
         ser[0] = np.eye(N_AUG)
-        for i in range(1, TAYLOR + 1):
-            ser[i] = ser[i - 1] @ M / i
+        ser[1] = M
+        L = 2
+        while L <= TAYLOR:
+            n = min(L, TAYLOR + 1 - L)
+            ser[L:L + n] = (ser[L - 1] @ M) @ ser[:n]
+            L += n
+        ser /= _FACTORIAL[:, None, None]
         CS = np.swapaxes(C @ ser, 0, 1)
         got = ModeData(M, powers, C, CP, CS, np.array(owner), n_ind, ser.reshape(TAYLOR + 1, -1))
         self._cache[key] = got
@@ -556,7 +563,7 @@ def averaging_guess(params: Dimensionless):
     return np.array([float(e1), float(e2), *(s.V + np.asarray(C, float))])
 
 
-def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
+def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter, J0=None):
     """Newton on the sliding coordinates with FMU residuals and exact Jacobians.
 
     Returns (z, map value at z, propagation whose J is at z or nearby, iterations, ok)."""
@@ -567,12 +574,12 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
     J_prop, J_at = None, None
     last_ratio = 0.0
     step = None
-    A = None
+    A = None if J0 is None else np.asarray(J0, float) - np.eye(N_Z)
     for it in range(1, max_iter + 1):
         stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
         if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
             return z, val, J_prop, J_at, it - 1, True
-        if J_prop is None or last_ratio > 0.3:
+        if (J_prop is None and A is None) or last_ratio > 0.3:
             # the exact Jacobian; in between, Broyden's update keeps convergence superlinear
             J_prop, J_at = flow.propagate(z, pmap.duration), z.copy()
             A = J_prop.J - np.eye(N_Z)
@@ -612,7 +619,7 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter):
 
 def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
           tolerance: float = 1e-10, settle_starts=(30.0, "averaging", 300.0, 1500.0), fmu=None,
-          flow: LinearFlow | None = None, stable_only: bool = False) -> PeriodicOrbit:
+          flow: LinearFlow | None = None, stable_only: bool = False, J0=None) -> PeriodicOrbit:
     """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
 
     Starts from z0 if given, then from each of `settle_starts` in turn: the state after
@@ -622,6 +629,8 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     `tolerance`).
     stable_only: an orbit with a Floquet multiplier outside the unit circle does not end
     the search (the attractor is wanted, as a settling run would find it).
+    J0: a Jacobian to start Newton with (continuation passes its neighbour's monodromy
+    matrix); the exact one is computed when convergence is slow, and always at the end.
 
     A module that the map leaves stuck at the sampling instant has v_i = 0 there for every
     nearby start, so its v_i is no coordinate of the map: Newton fixes it at 0 and solves
@@ -645,7 +654,8 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         if z_start is None:
             continue
         try:
-            z, val, prop, J_at, it, ok = _newton(pmap, flow, z_start, tol, max_iter)
+            z, val, prop, J_at, it, ok = _newton(pmap, flow, z_start, tol, max_iter,
+                                                 J0 if label == "given" else None)
         except RuntimeError:
             continue
         total_it += it
