@@ -20,3 +20,15 @@ def test_settle_from_a_state_is_the_fmu_run_from_it(fmu):
     z0 = np.array([0.3, -0.2, 0.1, 0.0, -0.1])
     one = settle_from(pmap, z0, p.period)
     assert np.allclose(one, pmap(z0).z, atol=1e-12)
+
+
+def test_stroboscopic_sections_approach_the_fixed_point(fmu):
+    from vibrodrive.poincare import section_from, section_from_rest
+    p = Dimensionless(k=0.25, phi=(0.0, 0.0, 0.0))
+    orbit = shoot(p, fmu=fmu)
+    on = section_from(p, orbit.z, 20, fmu=fmu)
+    assert np.abs(on - orbit.z).max() < 1e-7        # a fixed point of P stays put
+    rest = section_from_rest(p, 120, fmu=fmu)
+    dist = np.abs(rest - orbit.z).max(axis=1)
+    # |mu|max = 0.73 per period: the transient from rest has died after 120 periods
+    assert dist[0] > 1e-2 and dist[-1] < 1e-6 and dist[-1] < 1e-4 * dist[0]
