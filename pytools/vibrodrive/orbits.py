@@ -41,6 +41,8 @@ V_INDEX = (2, 3, 4)
 MODE_NAME = {1: "F", 0: "S", -1: "B"}
 GRID = 32          # root-search cells per excitation period
 TAYLOR = 18        # terms of the indicator series in a cell, |M h| < 0.5
+RECOMPUTE_J = 0.3  # exact Jacobian again when a Newton step reduced the residual less than this
+REUSE_J = 1e-7     # the last exact Jacobian serves the multipliers if computed this close to z
 
 
 _S = np.linspace(0.0, 1.0, 9)[:, None]
@@ -493,10 +495,11 @@ class StroboscopicMap:
                         float(g[0]), tuple(int(s) for s in g[1 + 3 * n:1 + 4 * n]),
                         tuple(float(s) for s in g[1 + 4 * n:1 + 5 * n]))
 
-    def from_rest(self, t: float) -> np.ndarray:
-        """The relative state after a settling run from rest to the whole period nearest t."""
+    def from_rest(self, t: float, tolerance: float = 1e-6) -> np.ndarray:
+        """The relative state after a settling run from rest to the whole period nearest t
+        (a start for Newton: a loose tolerance is enough)."""
         n = max(1, round(t / self.params.period))
-        self.fmu.start(dict(self.values))
+        self.fmu.start(dict(self.values, tolerance=min(tolerance, 0.1)))
         self.fmu.advance(n * self.params.period)
         g = self.fmu.get(STATE_OUTPUTS)
         self.evaluations += 1
@@ -579,7 +582,7 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter, J0=None):
         stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
         if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
             return z, val, J_prop, J_at, it - 1, True
-        if (J_prop is None and A is None) or last_ratio > 0.3:
+        if (J_prop is None and A is None) or last_ratio > RECOMPUTE_J:
             # the exact Jacobian; in between, Broyden's update keeps convergence superlinear
             J_prop, J_at = flow.propagate(z, pmap.duration), z.copy()
             A = J_prop.J - np.eye(N_Z)
@@ -661,7 +664,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         total_it += it
         out = (label, z, val, prop, J_at, ok)
         if ok and stable_only:
-            if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-7:
+            if prop is None or J_at is None or np.abs(J_at - z).max() > REUSE_J:
                 prop, J_at = flow.propagate(z, pmap.duration), z.copy()
                 out = (label, z, val, prop, J_at, ok)
             if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0:
@@ -671,7 +674,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     if out is None:
         raise RuntimeError("no start for Newton")
     label, z, val, prop, J_at, ok = out
-    if prop is None or J_at is None or np.abs(J_at - z).max() > 1e-7:
+    if prop is None or J_at is None or np.abs(J_at - z).max() > REUSE_J:
         prop = flow.propagate(z, pmap.duration)
     T_orbit = pmap.duration
     J = prop.J
@@ -698,7 +701,8 @@ def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
                           converge_atol: float = 1e-5, fmu=None, max_multiplicity: int = 2):
     """simulation.SteadyState of the stable periodic orbit (period T, else 2T, ...).
 
-    The FMU runs at min(tolerance, 1e-10) for the few periods shooting needs.  When no
+    The FMU runs at the settling run's tolerance (over one period its error in V_s is
+    about 1e-8 at the default 1e-8; tests hold it to 1e-6 of long settling).  When no
     stable orbit is found, the settling measurement (t_settle, periods) is returned
     with method "settling" and a message saying that shooting failed."""
     from .parameters import Dimensional
@@ -710,7 +714,7 @@ def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
     why = []
     for p in range(1, max_multiplicity + 1):
         try:
-            orbit = shoot(nondim, periods=p, tolerance=min(tolerance, 1e-10), fmu=fmu, stable_only=True)
+            orbit = shoot(nondim, periods=p, tolerance=tolerance, fmu=fmu, stable_only=True)
         except (RuntimeError, np.linalg.LinAlgError) as e:
             why.append(f"period {p}T: {e}")
             continue
