@@ -139,3 +139,13 @@ def test_cli_steady_method_shooting_json(fmu_path):
     d = json.loads(out.stdout)
     assert d["method"] == "shooting" and d["orbit"]["stuck_at_sampling"] == [1]
     assert d["V"] == pytest.approx(0.0042103, abs=1e-6)
+
+
+def test_shooting_with_dimensional_parameters_reports_m_per_s(fmu):
+    from vibrodrive.parameters import Dimensional
+    dim = Dimensional(f_plus=0.3)
+    shot = steady_state(dim, method="shooting", fmu=fmu)
+    settled = steady_state(dim, t_settle=3000.0, fmu=fmu)
+    assert shot.method == "shooting" and shot.V_mps is not None
+    assert shot.V == pytest.approx(settled.V, abs=1e-6)
+    assert shot.V_mps == pytest.approx(settled.V_mps, rel=1e-5)
