@@ -214,9 +214,11 @@ def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
                 ax.annotate(kind, (v, V[i]), textcoords="offset points", xytext=(4, 6), fontsize=8)
             elif kind == "grazing":
                 ax.plot(v, V[i], "x", color="C1", ms=6, label=once("grazing"))
-    for r in (1.0, np.sqrt(3.0)):
-        ax.axvline(r, color="0.6", lw=0.8, ls=":")
-    ax.set_xlabel("Omega")
+    name = branches[0].parameter if branches else "Omega"
+    if name == "Omega":
+        for r in (1.0, np.sqrt(3.0)):
+            ax.axvline(r, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel(name)
     ax.set_ylabel("V_s (periodic orbit, shooting)")
     ax.set_yscale("symlog", linthresh=1e-3)
     ax.set_title(title, fontsize=9)
@@ -242,8 +244,14 @@ def main(argv=None) -> int:
     plot_bifurcation(branches, args.out, f"k = {args.k:g}, phi = {tuple(args.phi)}, eps = {params.eps:.4g}, "
                                          f"beta = {params.beta:.4g}")
     args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in branches]))
-    for b in branches:
-        print(b.message, [(round(v, 4), k) for _, v, k, _ in b.labels])
+    # and over k from 0 to 1 at the same phases
+    # from k = 0.01: at k = 0 forward sliding is frictionless and the orbit is neutral
+    kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
+    out_k = args.out.with_name(args.out.name.replace("Omega", "k"))
+    plot_bifurcation(kb, out_k, f"Omega = {params.Omega:.4g}, phi = {tuple(args.phi)}")
+    out_k.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in kb]))
+    for b in branches + kb:
+        print(b.parameter, b.message, [(round(v, 4), k) for _, v, k, _ in b.labels])
     return 0
 
 

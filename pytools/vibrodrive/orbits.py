@@ -43,6 +43,7 @@ GRID = 32          # root-search cells per excitation period
 TAYLOR = 18        # terms of the indicator series in a cell, |M h| < 0.5
 RECOMPUTE_J = 0.3  # exact Jacobian again when a Newton step reduced the residual less than this
 REUSE_J = 1e-7     # the last exact Jacobian serves the multipliers if computed this close to z
+NEUTRAL = 1e-9     # |mu| within this of 1 is neutral, not stable
 
 
 _S = np.linspace(0.0, 1.0, 9)[:, None]
@@ -531,7 +532,11 @@ class PeriodicOrbit:
 
     @property
     def stable(self) -> bool:
-        return bool(len(self.multipliers) and np.abs(self.multipliers).max() < 1.0 and not self.grazing)
+        """Asymptotically stable: every multiplier inside the unit circle by more than
+        round-off (a multiplier 1 is neutral, e.g. k = 0 with all modules sliding forward
+        frictionless: a family of orbits with any V), and no grazing."""
+        return bool(len(self.multipliers) and np.abs(self.multipliers).max() < 1.0 - NEUTRAL
+                    and not self.grazing)
 
     @property
     def V_s(self) -> float:
@@ -667,7 +672,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
             if prop is None or J_at is None or np.abs(J_at - z).max() > REUSE_J:
                 prop, J_at = flow.propagate(z, pmap.duration), z.copy()
                 out = (label, z, val, prop, J_at, ok)
-            if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0:
+            if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0 - NEUTRAL:
                 continue
         if ok:
             break
