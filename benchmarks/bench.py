@@ -198,7 +198,8 @@ def bench_shooting(quick: bool) -> list[str]:
     return [
         "## Periodic orbits by shooting (issue 9)",
         "",
-        "Newton on the FMU's stroboscopic map (tolerance 1e-10, residual <= 1e-9), exact monodromy matrix; "
+        "steady_state(method='shooting'): Newton on the FMU's stroboscopic map (FMU tolerance 1e-8, residual "
+        "<= 1e-9), exact monodromy matrix, stability checked; "
         "settling: 1500 time units from rest and 20 periods (tolerance 1e-8). Best of "
         f"{reps} runs each.",
         "",
