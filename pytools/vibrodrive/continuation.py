@@ -115,7 +115,7 @@ def follow(params: Dimensionless, name: str, values, fmu=None, periods: int = 1,
         o = None
         if guess is not None:
             J0 = br.orbits[-1].monodromy if br.orbits and br.orbits[-1].converged else None
-            o = shoot(p, z0=guess, periods=periods, fmu=fmu, settle_starts=(), max_iter=8, J0=J0)
+            o = shoot(p, z0=guess, periods=periods, fmu=fmu, settle_starts=(), max_iter=12, J0=J0)
         if o is None or not o.converged:
             o = shoot(p, periods=periods, fmu=fmu)
         if br.orbits:
@@ -156,7 +156,7 @@ def continue_orbit(params: Dimensionless, name: str, stop: float, step: float = 
             guess = o1.z + (o1.z - o0.z) * (nxt - v) / (v - v0)
         else:
             guess = o1.z
-        o = shoot(p, z0=guess, periods=periods, fmu=fmu, settle_starts=(), max_iter=8, J0=o1.monodromy)
+        o = shoot(p, z0=guess, periods=periods, fmu=fmu, settle_starts=(), max_iter=12, J0=o1.monodromy)
         if not o.converged or abs(o.V - o1.V) > 0.2 * max(abs(o1.V), 0.05):
             # failed, or jumped to another branch: smaller step
             h /= 2

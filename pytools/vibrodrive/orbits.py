@@ -44,6 +44,7 @@ TAYLOR = 18        # terms of the indicator series in a cell, |M h| < 0.5
 RECOMPUTE_J = 0.3  # exact Jacobian again when a Newton step reduced the residual less than this
 REUSE_J = 1e-7     # the last exact Jacobian serves the multipliers if computed this close to z
 NEUTRAL = 1e-9     # |mu| within this of 1 is neutral, not stable
+HERMITE_DIPS = True   # dips screened by a cubic Hermite estimate (True) or the slope bound
 
 
 _S = np.linspace(0.0, 1.0, 9)[:, None]
@@ -115,8 +116,10 @@ class LinearFlow:
         self.p = params
         self.D = params.eps * params.beta * params.Omega ** 2
         self.T = params.period
-        self.h = self.T / grid
-        self.grid = grid
+        # cells no longer than 0.25 time units: |M h| stays below about 0.8, where the
+        # TAYLOR-term series of exp(M h) is exact to round-off
+        self.grid = max(int(grid), int(math.ceil(self.T / 0.25)))
+        self.h = self.T / self.grid
         # grazing: |grad h . f| below graze_tol times the friction scale eps
         self.graze = graze_tol * params.eps
         self._cache: dict = {}
@@ -158,7 +161,19 @@ class LinearFlow:
         if got is not None:
             return got
         M = self.matrix(modes)
-        step = _expm_small(M, self.h)
+        # series of each indicator about a cell start: c M^i / i!; the powers M^i by
+        # doubling, [L, 2L) = M^L @ [0, L)
+        ser = np.empty((TAYLOR + 1, N_AUG, N_AUG))
+        ser[0] = np.eye(N_AUG)
+        ser[1] = M
+        L = 2
+        while L <= TAYLOR:
+            n = min(L, TAYLOR + 1 - L)
+            ser[L:L + n] = (ser[L - 1] @ M) @ ser[:n]
+            L += n
+        ser /= _FACTORIAL[:, None, None]
+        # one grid step from the series (|M h| < 0.5: TAYLOR terms are exact to round-off)
+        step = (self.h ** _ORDERS @ ser.reshape(TAYLOR + 1, -1)).reshape(N_AUG, N_AUG)
         # exp(M k h) for k = 0..grid by doubling: [L+1, 2L] = exp(M L h) @ [1, L]
         powers = np.empty((self.grid + 1, N_AUG, N_AUG))
         powers[0] = np.eye(N_AUG)
@@ -186,17 +201,6 @@ class LinearFlow:
         n_ind = len(C)
         # indicator values and slopes on the grid: one matrix-vector product per segment
         CP = (np.vstack([C, C @ M]) @ powers).reshape(-1, N_AUG)
-        # series of each indicator about a cell start: c M^i / i!; the powers M^i by
-        # doubling, [L, 2L) = M^L @ [0, L)
-        ser = np.empty((TAYLOR + 1, N_AUG, N_AUG))
-        ser[0] = np.eye(N_AUG)
-        ser[1] = M
-        L = 2
-        while L <= TAYLOR:
-            n = min(L, TAYLOR + 1 - L)
-            ser[L:L + n] = (ser[L - 1] @ M) @ ser[:n]
-            L += n
-        ser /= _FACTORIAL[:, None, None]
         CS = np.swapaxes(C @ ser, 0, 1)
         got = ModeData(M, powers, C, CP, CS, np.array(owner), n_ind, ser.reshape(TAYLOR + 1, -1))
         self._cache[key] = got
@@ -295,11 +299,17 @@ class LinearFlow:
         dip[0] &= np.abs(H[0]) > self.graze_band()   # just reset by the switch: not a dip
         if dip.any():
             jj, mm = np.nonzero(dip)
-            w = self.h
-            cub = (_HERMITE[0] * H[jj, mm] + _HERMITE[1] * (w * dH[jj, mm])
-                   + _HERMITE[2] * H[jj + 1, mm] + _HERMITE[3] * (w * dH[jj + 1, mm]))
-            scale = np.abs(H).max(axis=0) + 1e-300
-            dip[jj, mm] = cub.min(axis=0) < 0.05 * scale[mm]
+            if HERMITE_DIPS:
+                w = self.h
+                cub = (_HERMITE[0] * H[jj, mm] + _HERMITE[1] * (w * dH[jj, mm])
+                       + _HERMITE[2] * H[jj + 1, mm] + _HERMITE[3] * (w * dH[jj + 1, mm]))
+                scale = np.abs(H).max(axis=0) + 1e-300
+                dip[jj, mm] = cub.min(axis=0) < 0.05 * scale[mm]
+            else:
+                # a minimum inside a cell lies at most half a cell of the steeper end
+                # slope below the lower end value: only dips that may reach zero are searched
+                reach = (0.5 * self.h) * np.maximum(-dH[jj, mm], dH[jj + 1, mm])
+                dip[jj, mm] = np.minimum(H[jj, mm], H[jj + 1, mm]) < reach + self.graze_band()
         cand = cross | dip
         cells = np.nonzero(cand.any(axis=1))[0]
         for j in cells:
