@@ -168,7 +168,8 @@ MEASURED: dict = {}   # figures one section hands to another (the solve_ivp poin
 
 def bench_shooting(quick: bool) -> list[str]:
     """Periodic orbits by shooting (orbits.py) against settling, in the same run."""
-    from vibrodrive.averaging import solve, solve_points
+    from vibrodrive.averaging import solve
+    from vibrodrive.averaging_batch import solve_points
     from vibrodrive.continuation import follow
     from vibrodrive.reference import steady_state_reference
     from vibrodrive.simulation import driver
@@ -221,7 +222,7 @@ def bench_shooting(quick: bool) -> list[str]:
         f"| what | per point ({n}-point Fig. 2(a) line) |",
         "|---|---|",
         f"| averaging.solve, point by point | {t_one / n * 1e3:.2f} ms |",
-        f"| averaging.solve_points, the line in one vectorised pass (results bit-for-bit those of solve) | "
+        f"| averaging_batch.solve_points, the line in one vectorised pass (results bit-for-bit those of solve) | "
         f"{t_pts / n * 1e3:.2f} ms |",
         "",
         "Target: under 1 ms per point.",

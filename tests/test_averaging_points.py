@@ -1,9 +1,10 @@
-"""averaging.solve_points: many points in one vectorised pass, with exactly the
+"""averaging_batch.solve_points: many points in one vectorised pass, with exactly the
 results of averaging.solve at each point."""
 import numpy as np
 import pytest
 
-from vibrodrive.averaging import solve, solve_points
+from vibrodrive.averaging import solve
+from vibrodrive.averaging_batch import solve_points
 from vibrodrive.parameters import PAPER
 
 
