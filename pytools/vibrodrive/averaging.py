@@ -253,7 +253,7 @@ def _unique(X):
 def _finish(p: Params, X, nrm, val, eigenvalues=None, filtered=None) -> AveragingResult:
     """Filter converged roots, deduplicate, classify; build the result.
     eigenvalues: optional function (a, theta, V) -> eigenvalues, and filtered: the rows
-    of X that pass the filter below (solve_points computes both for many points at once)."""
+    of X that pass the filter below (averaging_batch.solve_points computes both for many points at once)."""
     res = AveragingResult(p, [], False, val)
     sols = []
     if filtered is not None:

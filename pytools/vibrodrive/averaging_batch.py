@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .averaging import (_G, _GRID, _P, SQ2, A_DIVERGE, Params, _core, _finish, _starts, fbar,
+from .averaging import (_G, _GRID, _P, SQ2, A_DIVERGE, Params, _core, _finish, _starts,
                         jacobian, validity)
 class _Rows:
     """Per-row constants of `_G` (they depend on the parameters only), computed by the
