@@ -14,10 +14,11 @@ LAZY = {("sweep.py", "distributed"), ("sweep.py", "distributed.diagnostics.plugi
 
 def test_import_contracts_hold():
     lint = Path(sys.executable).parent / "lint-imports"
-    proc = subprocess.run([str(lint), "--config", str(ROOT / ".importlinter")], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
+    config = ROOT / ".importlinter"
+    proc = subprocess.run([str(lint), str(config)], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
-    assert "BROKEN" not in proc.stdout and "5 kept, 0 broken" in proc.stdout
+    contracts = config.read_text().count("[importlinter:contract:")
+    assert f"{contracts} kept, 0 broken" in proc.stdout, proc.stdout[-2000:]
 
 
 def _nested_imports(path: Path):

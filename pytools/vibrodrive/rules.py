@@ -38,12 +38,26 @@ def averaging_window(period: float, t_settle: float, periods: int) -> tuple[floa
     return t0, (n0 + periods // 2) * period, (n0 + periods) * period
 
 
-def window_velocity(window, X, rtol: float = CONVERGE_RTOL, atol: float = CONVERGE_ATOL):
+def early_window(period: float, t_settle: float, periods: int) -> tuple[float, float]:
+    """A window as long as averaging_window's, after t_settle/2: far enough from the
+    main window that a transient still decaying between the two shows up in V."""
+    t0, _, t1 = averaging_window(period, t_settle / 2, periods)
+    return t0, t1
+
+
+def window_velocity(window, X, rtol: float = CONVERGE_RTOL, atol: float = CONVERGE_ATOL, early=None):
     """(V, V_first_half, V_second_half, converged) from the positions X at the window's
-    (t0, tm, t1); converged when the halves agree within rtol |V| + atol."""
+    (t0, tm, t1).  Converged when the halves agree within rtol |V| + atol and, given
+    early = ((e0, e1), (X(e0), X(e1))) of early_window, so does V over that window:
+    halves alone agree while a slow transient still drifts (at the paper's optimum V
+    still moves by 7e-7 between t = 750 and 1500)."""
     (t0, tm, t1), (a, m, b) = window, X
     V_a, V_b, V = (m - a) / (tm - t0), (b - m) / (t1 - tm), (b - a) / (t1 - t0)
-    return V, V_a, V_b, bool(abs(V_a - V_b) <= rtol * abs(V) + atol)
+    converged = abs(V_a - V_b) <= rtol * abs(V) + atol
+    if early is not None:
+        (e0, e1), (Xe0, Xe1) = early
+        converged = converged and abs((Xe1 - Xe0) / (e1 - e0) - V) <= rtol * abs(V) + atol
+    return V, V_a, V_b, bool(converged)
 
 
 def sticks(stuck_fraction) -> bool:

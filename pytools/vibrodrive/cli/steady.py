@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import json
 
-from ..fmu.simulation import DEFAULT_TOLERANCE, steady_state
+from ..dynamics import METHODS, steady_state
+from ..fmu.simulation import DEFAULT_TOLERANCE
 from ._common import add_parameter_options, add_run_options, add_window_options, describe, driver_from, parameters_from
 
 
@@ -12,6 +13,9 @@ def add_parser(sub):
                        description="Simulate with the FMU, settle, and average X over whole periods (SPEC section 4).")
     add_parameter_options(p)
     add_window_options(p)
+    p.add_argument("--method", choices=METHODS, default="settling",
+                   help="settling: settle from rest and average whole periods (default); shooting: the periodic "
+                        "orbit by Newton on the stroboscopic map, falling back to settling if Newton fails")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     add_run_options(p)
     p.set_defaults(func=run)
@@ -22,7 +26,7 @@ def run(args) -> int:
     fmu = driver_from(args)
     params = parameters_from(args, fmu.n_modules)
     result = steady_state(params, t_settle=args.t_settle, periods=args.periods,
-                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu)
+                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu, method=args.method)
     d = result.to_dict()
     if args.json:
         d["parameters"] = describe(params)
@@ -32,4 +36,10 @@ def run(args) -> int:
         print("stuck fraction: " + ", ".join(f"module {i + 1}: {s:.4f}" for i, s in enumerate(result.stuck_fraction)))
         print(f"mode switches in the window: {result.switches} {list(result.switches_per_module)}")
         print(f"window: t = {result.t0:.6g} .. {result.t1:.6g}; converged: {'yes' if result.converged else 'NO'}")
+        if result.orbit:
+            mult = result.orbit["max_abs_multiplier"]
+            print(f"method: shooting; {result.message}; max |Floquet multiplier| = {mult:.6g}")
+            print("switching pattern per module: " + " | ".join(result.orbit["pattern"]))
+        elif result.message:
+            print(f"method: settling; {result.message}")
     return 0

@@ -15,7 +15,7 @@ import pandas as pd
 from fmpy import read_model_description, simulate_fmu
 
 from ..parameters import Dimensional, Dimensionless, ParameterError
-from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, window_velocity
+from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, early_window, window_velocity
 from .driver import FMUDriver, chain_length, check_chain, default_fmu_path
 
 MODULE_FIELDS = ("x", "v", "mode", "R", "F", "xi")
@@ -102,63 +102,81 @@ class SteadyState:
     stuck_fraction: tuple        # per module: share of the window spent stuck
     switches: int                # mode changes of all modules in the window
     switches_per_module: tuple
-    converged: bool              # the two halves of the window agree
+    converged: bool              # the halves agree, and so does an earlier window (rules.window_velocity)
     V_halves: tuple
     t0: float
     t1: float
     V_mps: float | None = None   # V_s in m/s, for dimensional parameters
+    V_early: float | None = None  # V over as many periods after t_settle/2
+    method: str = "settling"     # or "shooting": a periodic orbit (vibrodrive.dynamics)
+    message: str = ""            # e.g. why shooting fell back to settling
+    orbit: dict | None = None    # the periodic orbit's summary when method == "shooting"
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["stuck_fraction"] = list(self.stuck_fraction)
         d["switches_per_module"] = list(self.switches_per_module)
         d["V_halves"] = list(self.V_halves)
-        if d["V_mps"] is None:
-            del d["V_mps"]
+        for name in ("V_mps", "V_early", "orbit"):
+            if d[name] is None:
+                del d[name]
         return d
 
 
 def _window_result(window, samples, unit: float = 1.0, converge_rtol: float = CONVERGE_RTOL,
-                   converge_atol: float = CONVERGE_ATOL, V_mps: bool = False) -> SteadyState:
+                   converge_atol: float = CONVERGE_ATOL, V_mps: bool = False, early=None) -> SteadyState:
     """SteadyState from steady_outputs(n) sampled at the window's start, middle and end.
     unit: the dimensionless velocity unit in the samples' units (1 when dimensionless);
     window times are in the samples' time unit, and t0, t1 are reported divided by
-    ts = the time unit (1 when dimensionless)."""
+    ts = the time unit (1 when dimensionless).  early: ((e0, e1), (X(e0), X(e1))) of
+    rules.early_window, in the samples' units."""
     (t0, tm, t1), ts = window
     a, m, b = (np.asarray(x, float) for x in samples)
     n = (len(a) - 1) // 2
+    V_early = None
+    if early is not None:
+        (e0, e1), (Xe0, Xe1) = early
+        early = ((e0, e1), (Xe0 / unit, Xe1 / unit))
+        V_early = float((Xe1 - Xe0) / unit / (e1 - e0))
     # X in dimensionless lengths per sample time unit: the velocities come out dimensionless
     V, V_a, V_b, converged = window_velocity((t0, tm, t1), (a[0] / unit, m[0] / unit, b[0] / unit),
-                                             converge_rtol, converge_atol)
+                                             converge_rtol, converge_atol, early)
     stuck = (b[1:1 + n] - a[1:1 + n]) / (t1 - t0)
     sw = np.rint(b[1 + n:] - a[1 + n:]).astype(int)
     return SteadyState(V=float(V), stuck_fraction=tuple(float(x) for x in stuck), switches=int(sw.sum()),
                        switches_per_module=tuple(int(x) for x in sw), converged=converged,
                        V_halves=(float(V_a), float(V_b)), t0=t0 / ts, t1=t1 / ts,
-                       V_mps=float(V * unit) if V_mps else None)
+                       V_mps=float(V * unit) if V_mps else None, V_early=V_early)
 
 
 def steady_state(params, t_settle: float = 1500.0, periods: int = 20,
                  tolerance: float = DEFAULT_TOLERANCE, converge_rtol: float = CONVERGE_RTOL,
                  converge_atol: float = CONVERGE_ATOL, fmu: FMUDriver | None = None) -> SteadyState:
     """V_s = (X(t1) - X(t0)) / (t1 - t0) over `periods` excitation periods after
-    t_settle (SPEC section 4), both in dimensionless time.  Converged when the
-    two halves of the window give the same V within converge_rtol*|V| + converge_atol."""
+    t_settle (SPEC section 4), both in dimensionless time, settled from rest.
+    Converged when the two halves of the window, and a window as long after
+    t_settle/2, give the same V within converge_rtol*|V| + converge_atol.
+    (vibrodrive.dynamics.steady_state also offers the periodic orbit by shooting.)"""
     fmu = fmu or driver()
     dim, ts = _as_dimensional(params)
     check_chain(params, fmu.n_modules)
     nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
     times = tuple(t * ts for t in averaging_window(nondim.period, t_settle, periods))
+    early_t = tuple(t * ts for t in early_window(nondim.period, t_settle, periods))
     fmu.start_dimensional(dim, tolerance)
-    samples = []
+    samples, early_X = [], []
     outputs = steady_outputs(fmu.n_modules)
-    for t in times:
+    for t in sorted(set(times + early_t)):
         fmu.advance(t)
-        samples.append(fmu.get(outputs))
+        values = fmu.get(outputs)
+        if t in early_t:
+            early_X.append(values[0])
+        if t in times:
+            samples.append(values)
     # dimensionless velocity unit in m/s: L / time unit
     unit = 1.0 if isinstance(params, Dimensionless) else dim.length_scale() / ts
     return _window_result((times, ts), samples, unit, converge_rtol, converge_atol,
-                          V_mps=not isinstance(params, Dimensionless))
+                          V_mps=not isinstance(params, Dimensionless), early=(early_t, early_X))
 
 
 def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,

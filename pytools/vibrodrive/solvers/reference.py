@@ -17,7 +17,7 @@ from scipy.integrate import solve_ivp
 
 from ..parameters import PAPER as _PAPER
 from ..parameters import Dimensional
-from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, window_velocity
+from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, early_window, window_velocity
 
 TWO_PI = 2.0 * math.pi
 
@@ -219,14 +219,17 @@ def steady_state_reference(eps, beta, Omega, k, phi, t_settle=1500.0, periods=20
     """Average steady-state velocity V_s (SPEC 4) over the window of `steady_state`:
     `periods` whole periods from t_settle rounded up to a whole period.
 
-    converged: V over the first periods//2 periods and over the rest agree (the shared
-    rule, `rules.window_velocity`).  stuck_fraction is exact (from event times);
+    converged: V over the first periods//2 periods and over the rest agree, and so does
+    V over a window as long after t_settle/2 (the shared rule, `rules.window_velocity`).  stuck_fraction is exact (from event times);
     switches counts mode changes of all modules in the window."""
     window = averaging_window(TWO_PI / Omega, t_settle, periods)
     t0, tm, t1 = window
-    r = simulate_reference(eps, beta, Omega, k, phi, t1, rtol=rtol, atol=atol,
-                           t_eval=[t0, tm, t1])
-    V, V_a, V_b, converged = window_velocity(window, r.x.mean(axis=1), converge_rtol, converge_atol)
+    e0, e1 = early_window(TWO_PI / Omega, t_settle, periods)
+    times = sorted({e0, e1, t0, tm, t1})
+    r = simulate_reference(eps, beta, Omega, k, phi, t1, rtol=rtol, atol=atol, t_eval=times)
+    X = dict(zip(times, r.x.mean(axis=1)))
+    V, V_a, V_b, converged = window_velocity(window, (X[t0], X[tm], X[t1]), converge_rtol, converge_atol,
+                                             early=((e0, e1), (X[e0], X[e1])))
     return dict(V=float(V), V_first=float(V_a), V_second=float(V_b), converged=converged,
                 stuck_fraction=tuple(float(s) for s in stuck_time(r, t0, t1) / (t1 - t0)),
                 switches=sum(1 for e in r.events if t0 <= e[0] <= t1),

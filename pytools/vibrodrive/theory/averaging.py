@@ -276,12 +276,18 @@ def _unique(X):
     return X[np.sort(np.unique(key, axis=0, return_index=True)[1])]
 
 
-def _finish(p: Dimensionless, X, nrm, val, cm: bool) -> AveragingResult:
-    """Filter converged roots, deduplicate, classify; build the result."""
+def _finish(p: Dimensionless, X, nrm, val, cm: bool, eigenvalues=None, filtered=None) -> AveragingResult:
+    """Filter converged roots, deduplicate, classify; build the result.
+    eigenvalues: optional function (a, theta, V) -> eigenvalues, and filtered: the rows
+    of X that pass the filter below (averaging_batch.solve_points computes both for many
+    points at once)."""
     res = AveragingResult(p, [], False, val, cm_oscillation=cm)
     sols = []
-    c = X[nrm < 1e-9]
-    c = c[np.abs(fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], p, cm)).max(axis=-1) <= 1e-7]
+    if filtered is not None:
+        c = filtered
+    else:
+        c = X[nrm < 1e-9]
+        c = c[np.abs(fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], p, cm)).max(axis=-1) <= 1e-7]
     for x in c:
         a, th, V = float(np.exp(x[0])), float(x[1] % (2 * np.pi)), float(x[2])
         if any(abs(a - s[0]) < 1e-6 * (1 + a) and abs(V - s[2]) < 1e-6 and
@@ -291,7 +297,7 @@ def _finish(p: Dimensionless, X, nrm, val, cm: bool) -> AveragingResult:
     big = [s for s in sols if s[0] > A_DIVERGE]
     res.diverged = bool(big) or not np.isfinite(val["y10_max"]) or val["y10_max"] > A_DIVERGE
     for a, th, V in sorted(s for s in sols if s[0] <= A_DIVERGE):
-        ev = np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))
+        ev = eigenvalues(a, th, V) if eigenvalues else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))
         C, S = velocity_coefficients(a, th, p.eps, p.beta, p.Omega, p.phi, cm)
         rho = np.hypot(C, S)
         mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho)
@@ -394,3 +400,4 @@ def eta_from_averaging(solution, params, t):
     y20 = p.eps * p.beta * p.Omega ** 2 * (np.sin(ph[0]) + np.sin(ph[2]) - 2 * np.sin(ph[1])) \
         / (SQ2 * (p.Omega ** 2 - 3.0))
     return (y1 + y20) / SQ2, (y1 - y20) / SQ2
+

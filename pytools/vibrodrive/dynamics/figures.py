@@ -1,0 +1,186 @@
+"""Figures of the periodic-orbit studies (issue 9), apart from the library so that it
+never imports matplotlib: bifurcation diagrams (continuation), basins of attraction,
+stroboscopic sections.  Each is a command that recomputes its data:
+
+    python -m vibrodrive.dynamics.figures bifurcation [--n 100]
+    python -m vibrodrive.dynamics.figures basins [--n 21 --eta-max 2]
+    python -m vibrodrive.dynamics.figures sections [--periods 400]
+
+results/ORBITS.md records what they find.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
+
+from ..parameters import Dimensionless  # noqa: E402
+from .basins import basins  # noqa: E402
+from .continuation import Branch, bifurcation_over_Omega, follow  # noqa: E402
+from .orbits import shoot  # noqa: E402
+from .poincare import section_from, section_from_rest  # noqa: E402
+
+
+def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    shown = set()
+
+    def once(label):
+        if label in shown:
+            return None
+        shown.add(label)
+        return label
+
+    for br in branches:
+        x = np.array(br.values)
+        ok = np.array([o.converged for o in br.orbits])
+        V = br.V
+        st = br.stable & ok
+        un = ~br.stable & ok
+        ax.plot(np.where(st, x, np.nan), np.where(st, V, np.nan), "-", color="C0", lw=1.6,
+                label=once("stable orbit"))
+        ax.plot(np.where(un, x, np.nan), np.where(un, V, np.nan), "--", color="C3", lw=1.2,
+                label=once("unstable orbit"))
+        ax.plot(x[un], V[un], ".", color="C3", ms=3)
+        for i, v, kind, detail in br.labels:
+            if kind == "pattern":
+                ax.plot(v, V[i], "o", mfc="none", color="C2", ms=5, label=once("switching pattern changes"))
+            elif kind in ("fold", "flip", "Neimark-Sacker"):
+                ax.plot(v, V[i], "s", color="k", ms=6, label=once("multiplier crosses |mu| = 1"))
+                ax.annotate(kind, (v, V[i]), textcoords="offset points", xytext=(4, 6), fontsize=8)
+            elif kind == "grazing":
+                ax.plot(v, V[i], "x", color="C1", ms=6, label=once("grazing"))
+    name = branches[0].parameter if branches else "Omega"
+    if name == "Omega":
+        for r in (1.0, np.sqrt(3.0)):
+            ax.axvline(r, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel(name)
+    ax.set_ylabel("V_s (periodic orbit, shooting)")
+    ax.set_yscale("symlog", linthresh=1e-3)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def bifurcation_main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="bifurcation diagram of V_s over Omega by shooting and continuation")
+    ap.add_argument("--k", type=float, default=0.25)
+    ap.add_argument("--phi", type=float, nargs=3, default=(0.0, 0.0, 3.1))
+    ap.add_argument("--n", type=int, default=60, help="points per branch piece")
+    ap.add_argument("--out", type=Path, default=Path("results/figures/bifurcation_Omega.png"))
+    args = ap.parse_args(argv)
+    params = Dimensionless(k=args.k, phi=tuple(args.phi))
+    branches = bifurcation_over_Omega(params, n=args.n)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plot_bifurcation(branches, args.out, f"k = {args.k:g}, phi = {tuple(args.phi)}, eps = {params.eps:.4g}, "
+                                         f"beta = {params.beta:.4g}")
+    args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in branches]))
+    # and over k from 0 to 1 at the same phases
+    # from k = 0.01: at k = 0 forward sliding is frictionless and the orbit is neutral
+    kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
+    out_k = args.out.with_name(args.out.name.replace("Omega", "k"))
+    plot_bifurcation(kb, out_k, f"Omega = {params.Omega:.4g}, phi = {tuple(args.phi)}")
+    out_k.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in kb]))
+    for b in branches + kb:
+        print(b.parameter, b.message, [(round(v, 4), k) for _, v, k, _ in b.labels])
+    return 0
+
+def plot_basins(results: list, path) -> None:
+    fig, axes = plt.subplots(1, len(results), figsize=(4.2 * len(results), 4.0), squeeze=False)
+    for ax, b in zip(axes[0], results):
+        n_att = max(len(b.attractors), 1)
+        cmap = ListedColormap(["0.85"] + [f"C{i % 10}" for i in range(n_att)])
+        ax.imshow(b.label + 1, origin="lower", cmap=cmap, vmin=0, vmax=n_att,
+                  extent=[b.eta1[0], b.eta1[-1], b.eta2[0], b.eta2[-1]], interpolation="nearest")
+        for i, a in enumerate(b.attractors):
+            ax.plot([], [], "s", color=f"C{i % 10}",
+                    label=f"V_s = {a.V:.6f}, {a.periods}T, sw {list(a.switches)} ({a.count})")
+        ax.plot(0, 0, "k*", ms=9, label="from rest")
+        ax.set_xlabel("eta_1(0)")
+        ax.set_ylabel("eta_2(0)")
+        ax.set_title(f"k = {b.params.k:g}, phi = {tuple(round(x, 3) for x in b.params.phi)}", fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def basins_main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="basins of attraction over initial spring stretches")
+    ap.add_argument("--n", type=int, default=15)
+    ap.add_argument("--eta-max", type=float, default=1.5)
+    ap.add_argument("--t-settle", type=float, default=600.0)
+    ap.add_argument("--out", type=Path, default=Path("results/figures/basins.png"))
+    args = ap.parse_args(argv)
+    cases = [Dimensionless(k=0.25, phi=(0.0, 0.0, 0.0)), Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1)),
+             Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))]
+    res = [basins(p, args.eta_max, args.n, t_settle=args.t_settle) for p in cases]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plot_basins(res, args.out)
+    args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in res]))
+    for b in res:
+        print(f"k = {b.params.k}, phi = {b.params.phi}: {len(b.attractors)} attractor(s); from rest -> "
+              f"{b.from_rest}; " + "; ".join(f"V={a.V:.7f} {a.periods}T sw={list(a.switches)} n={a.count}"
+                                              for a in b.attractors)
+              + f"; no orbit: {(b.label < 0).sum()}")
+    return 0
+
+def plot_sections(cases, path, n_periods: int = 400) -> None:
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.3 * len(cases), 4.0), squeeze=False)
+    for ax, p in zip(axes[0], cases):
+        orbit = shoot(p)
+        runs = [("from rest", section_from_rest(p, n_periods))]
+        for j, z0 in enumerate([orbit.z + np.array([0.5, -0.5, 0.0, 0.0, 0.0]),
+                                orbit.z + np.array([-0.4, 0.0, 0.3, 0.0, -0.3])]):
+            runs.append((f"start {j + 1}", section_from(p, z0, n_periods)))
+        for i, (label, z) in enumerate(runs):
+            ax.plot(z[:, 0], z[:, 1], ".", ms=2, color=f"C{i}", label=label)
+        ax.plot(orbit.z[0], orbit.z[1], "k*", ms=10, label="fixed point (shooting)")
+        lead = orbit.multipliers[0]
+        ax.set_title(f"k = {p.k:g}, phi = {p.phi}\nV_s = {orbit.V:.6f}, |mu|max = {abs(lead):.4f}"
+                     f" ({'complex pair' if abs(lead.imag) > 1e-9 else 'real'})", fontsize=8)
+        ax.set_xlabel("eta_1(nT)")
+        ax.set_ylabel("eta_2(nT)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def sections_main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="stroboscopic Poincare sections of the paper's three cases")
+    ap.add_argument("--periods", type=int, default=400)
+    ap.add_argument("--out", type=Path, default=Path("results/figures/poincare.png"))
+    args = ap.parse_args(argv)
+    cases = [Dimensionless(k=0.25, phi=(0.0, 0.0, 0.0)), Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1)),
+             Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    plot_sections(cases, args.out, args.periods)
+    print(args.out)
+    return 0
+
+
+
+COMMANDS = {"bifurcation": bifurcation_main, "basins": basins_main, "sections": sections_main}
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in COMMANDS:
+        print(f"usage: python -m vibrodrive.dynamics.figures {{{','.join(COMMANDS)}}} [options]", file=sys.stderr)
+        return 2
+    return COMMANDS[argv[0]](argv[1:])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
