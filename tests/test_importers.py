@@ -65,3 +65,51 @@ def test_fmutool_check_finds_nothing(fmu_path):
     assert proc.returncode == 0, out
     assert "seems to be compliant with FMI-2.0" in out and "No semantic error" in out, out
     assert "ERROR" not in out, out
+
+
+# ---------------------------------------------------------------- FMI 3.0
+# ecospy 0.7.2 registers no FMI 3 array variable, so phi0 (an array in FMI 3) cannot be
+# set through it: ecos runs the FMI 3 FMU in the paper's cases with phi0 = (0, 0, 0)
+UNIFORM_CASES = {"k075_phi000": {"f_plus": 0.3}, "k025_phi000": {"f_plus": 0.1}}
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_fmpy_fmi3_co_simulation_agrees_with_the_direct_fmi2_run(fmu_path, fmu3_path, case):
+    got = run_master("fmpy-cs", fmu3_path, CASES[case])
+    x, v = direct(fmu_path, CASES[case], got["time"])
+    assert got["time"] == pytest.approx(T_END, abs=1e-9)
+    assert got["X"] == pytest.approx(x, rel=1e-10, abs=1e-12)
+    assert got["V"] == pytest.approx(v, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_fmpy_fmi3_model_exchange_with_cvode_agrees_with_the_direct_fmi2_run(fmu_path, fmu3_path, case):
+    got = run_master("fmpy-me-cvode", fmu3_path, CASES[case])
+    x, v = direct(fmu_path, CASES[case], got["time"])
+    assert got["X"] == pytest.approx(x, rel=1e-7, abs=1e-6)
+    assert got["V"] == pytest.approx(v, rel=1e-6, abs=1e-5)
+
+
+@pytest.mark.parametrize("case", UNIFORM_CASES)
+def test_ecos_fmi3_agrees_with_the_direct_fmi2_run(fmu_path, fmu3_path, case):
+    got = run_master("ecos", fmu3_path, UNIFORM_CASES[case])
+    x, v = direct(fmu_path, UNIFORM_CASES[case], got["time"])
+    assert got["time"] == pytest.approx(T_END, abs=1e-9)
+    assert got["X"] == pytest.approx(x, rel=1e-10, abs=1e-12)
+    assert got["V"] == pytest.approx(v, rel=1e-9, abs=1e-12)
+
+
+def test_ecos_refuses_fmi3_array_elements_instead_of_ignoring_them(fmu3_path):
+    """The runner stops rather than run a case whose phase it could not set."""
+    proc = subprocess.run([sys.executable, str(RUNNER), "ecos", str(fmu3_path), json.dumps(CASES[next(iter(CASES))]),
+                           "1.0", str(STEP)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode != 0 and "array" in proc.stderr
+
+
+def test_fmutool_check_finds_nothing_in_the_fmi3_fmu(fmu3_path):
+    tool = Path(sys.executable).with_name("fmutool")
+    proc = subprocess.run([str(tool), "-input", str(fmu3_path), "-check"], capture_output=True, text=True, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out
+    assert "seems to be compliant with FMI-3.0" in out and "No semantic error" in out, out
+    assert "ERROR" not in out, out

@@ -13,8 +13,29 @@ import tempfile
 from pathlib import Path
 
 
+def fmi3_arrays(fmu, params):
+    """Scalar start values by FMI 2 name (phi0[3]) -> FMI 3 arrays (phi0 = [..]) for an
+    FMI 3 FMU, whose array elements are not variables of their own."""
+    from fmpy import read_model_description
+    md = read_model_description(fmu)
+    if not md.fmiVersion.startswith("3"):
+        return params
+    arrays = {v.name: v for v in md.modelVariables if v.dimensions}
+    out = {}
+    for name, value in params.items():
+        base = name.split("[")[0]
+        if base in arrays and "[" in name:
+            if base not in out:
+                out[base] = [float(x) for x in str(arrays[base].start).split()]
+            out[base][int(name[len(base) + 1:-1]) - 1] = value
+        else:
+            out[name] = value
+    return out
+
+
 def fmpy_run(fmu, params, t_end, step, fmi_type):
     from fmpy import simulate_fmu
+    params = fmi3_arrays(fmu, params)
     # CVode's own tolerance for ME; in CS fmpy would hand a tolerance to the FMU's
     # solver through fmi2SetupExperiment, so there it passes none (the FMU's default)
     extra = dict(solver="CVode", relative_tolerance=1e-10) if fmi_type == "ModelExchange" else {}
@@ -47,6 +68,9 @@ def libcosim_run(fmu, params, t_end, step):
 def ecos_run(fmu, params, t_end, step):
     from ecospy.EcosSimulation import EcosSimulation
     from ecospy.EcosSimulationStructure import EcosSimulationStructure
+    if any("[" in k for k in params) and fmi3_arrays(fmu, params) != params:
+        # ecospy 0.7.2 registers no FMI 3 array variable: phi0 cannot be set through it
+        raise SystemExit("ecos cannot set FMI 3 array elements " + ", ".join(params))
     with EcosSimulationStructure() as structure:
         structure.add_model("robot", fmu)
         structure.add_parameter_set("start", {f"robot::{k}": v for k, v in params.items()})
