@@ -1,0 +1,107 @@
+"""Build build/TowedPayload.fmu (FMI 2.0 Co-Simulation): the sledge of payload.c.
+
+    python fmu_build/payload/build_payload.py [--out PATH]
+"""
+from __future__ import annotations
+
+import argparse
+import html
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import fmpy
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+MODEL_IDENTIFIER = "TowedPayload"
+GUID = "{5b1d2f3e-7c44-4a8e-9f0b-payload00001}"   # the same string is in payload.c
+CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden"]
+
+# name, value reference, causality, variability, initial, start, unit, description
+VARIABLES = [
+    ("m_s", 1, "parameter", "fixed", "exact", 1.0, "kg", "mass of the sledge"),
+    ("mu_s", 2, "parameter", "fixed", "exact", 0.3, "1", "Coulomb friction coefficient of the sledge"),
+    ("k_t", 3, "parameter", "fixed", "exact", 5.0, "N/m", "tether stiffness"),
+    ("d_t", 4, "parameter", "fixed", "exact", 0.5, "N.s/m", "tether damping (underdamped: d_t < 2 sqrt(k_t m_s))"),
+    ("g", 5, "parameter", "fixed", "exact", 10.0, "m/s2", "gravitational acceleration"),
+    ("x_in", 6, "input", "continuous", None, 0.0, "m", "position of the towing point (the last module)"),
+    ("v_in", 7, "input", "continuous", None, 0.0, "m/s", "velocity of the towing point"),
+    ("x_s", 8, "output", "continuous", "exact", 0.0, "m", "position of the sledge"),
+    ("v_s", 9, "output", "continuous", "exact", 0.0, "m/s", "velocity of the sledge"),
+    ("F_tether", 10, "output", "continuous", "calculated", None, "N",
+     "tether force on the towing body, -(k_t (x_in - x_s) + d_t (v_in - v_s)): its F_ext"),
+    ("mode", 11, "output", "discrete", "calculated", None, "1", "sledge mode: -1 backward, 0 stuck, +1 forward"),
+    ("x_s0", 12, "parameter", "fixed", "exact", 0.0, "m", "initial position of the sledge (tether slack at x_in = x_s0)"),
+]
+
+
+def model_description() -> str:
+    rows, outputs, initial = [], [], []
+    for k, (name, vr, caus, var, init, start, unit, desc) in enumerate(VARIABLES, start=1):
+        attrs = f'name="{name}" valueReference="{vr}" causality="{caus}" variability="{var}"'
+        if init and caus != "input":
+            attrs += f' initial="{init}"'
+        real = f'unit="{unit}"' + (f' start="{start!r}"' if start is not None else "")
+        rows.append(f'    <ScalarVariable {attrs} description="{html.escape(desc)}">\n      <Real {real}/>\n    </ScalarVariable>')
+        if caus == "output":
+            outputs.append(f'      <Unknown index="{k}"/>')
+            if init == "calculated":
+                initial.append(f'      <Unknown index="{k}"/>')
+    units = sorted({v[6] for v in VARIABLES})
+    unit_defs = "\n".join(f'    <Unit name="{u}"/>' for u in units)
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="{MODEL_IDENTIFIER}" guid="{GUID}"
+  description="A sledge with Coulomb friction (stick-slip) towed by a spring-damper tether; exact piecewise solution with located stops"
+  generationTool="VibroDrive fmu_build/payload/build_payload.py" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true"
+    canNotUseMemoryManagementFunctions="true"/>
+  <UnitDefinitions>
+{unit_defs}
+  </UnitDefinitions>
+  <DefaultExperiment startTime="0" stopTime="30" stepSize="0.001"/>
+  <ModelVariables>
+{chr(10).join(rows)}
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+{chr(10).join(outputs)}
+    </Outputs>
+    <InitialUnknowns>
+{chr(10).join(initial)}
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+def build(out: Path, cc: str = "gcc") -> Path:
+    headers = Path(fmpy.__file__).parent / "c-code"
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "binaries" / "linux64").mkdir(parents=True)
+        (tmp / "sources").mkdir()
+        shutil.copy(HERE / "payload.c", tmp / "sources" / "payload.c")
+        (tmp / "modelDescription.xml").write_text(model_description())
+        subprocess.run([cc, *CFLAGS, f"-I{headers}", "-o", str(tmp / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so"),
+                        str(tmp / "sources" / "payload.c"), "-lm"], check=True)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        partial = out.with_suffix(".fmu.part")
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+            for path in sorted(tmp.rglob("*")):
+                if path.is_file():
+                    z.write(path, path.relative_to(tmp).as_posix())
+        partial.replace(out)
+    return out
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", type=Path, default=ROOT / "build" / f"{MODEL_IDENTIFIER}.fmu")
+    parser.add_argument("--cc", default="gcc")
+    args = parser.parse_args()
+    print(build(args.out, args.cc))
+    sys.exit(0)
