@@ -4,6 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
+PAYLOAD := build/TowedPayload.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
 .PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
@@ -12,7 +13,7 @@ help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
 	@echo "make reproduce        set up, then reproduce the paper's figures and numbers into results/"
 	@echo "make reproduce-quick  the same on coarser grids (about a minute)"
-	@echo "make fmu              build $(FMU) and $(FMU3)"
+	@echo "make fmu              build $(FMU), $(FMU3) and $(PAYLOAD)"
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"
@@ -38,16 +39,22 @@ $(FMU): $(VENV)/.installed $(FMU_SOURCES)
 $(FMU3): $(FMU)
 	@test -f $@ || $(PY) fmu_build/build.py --out $(FMU)
 
-fmu: $(FMU) $(FMU3)
+# the towed payload of the co-simulation example (vibrodrive.coupling)
+$(PAYLOAD): $(VENV)/.installed fmu_build/payload/payload.c fmu_build/payload/build_payload.py
+	$(PY) fmu_build/payload/build_payload.py --out $(PAYLOAD)
 
-test: $(FMU) $(FMU3)
+fmu: $(FMU) $(FMU3) $(PAYLOAD)
+
+test: $(FMU) $(FMU3) $(PAYLOAD)
 	$(PY) -m pytest -q
 
-reproduce: $(FMU)
+reproduce: $(FMU) $(PAYLOAD)
 	$(PY) -m vibrodrive.paper.fang_xu_2012
+	$(PY) -m vibrodrive.coupling
 
-reproduce-quick: $(FMU)
+reproduce-quick: $(FMU) $(PAYLOAD)
 	$(PY) -m vibrodrive.paper.fang_xu_2012 --quick
+	$(PY) -m vibrodrive.coupling --quick
 
 check-modelica: $(VENV)/.installed
 	$(PY) -m vibrodrive.modelica --check
