@@ -9,7 +9,10 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "pytools" / "vibrodrive"
 # Imports allowed inside functions: optional back-ends that most runs never use and that
 # cost a noticeable start-up time in every CLI call and sweep worker.
-LAZY = {("sweep.py", "distributed"), ("sweep.py", "distributed.diagnostics.plugin")}
+LAZY = {("sweep.py", "distributed"), ("sweep.py", "distributed.diagnostics.plugin"),
+        # the co-simulation masters are test extras, imported by the example that uses them
+        ("coupling/payload.py", "ecospy.EcosSimulation"), ("coupling/payload.py", "libcosimpy.CosimExecution"),
+        ("coupling/payload.py", "libcosimpy.CosimLogging"), ("coupling/payload.py", "libcosimpy.CosimObserver")}
 
 
 def test_import_contracts_hold():
@@ -17,7 +20,7 @@ def test_import_contracts_hold():
     proc = subprocess.run([str(lint), "--config", str(ROOT / ".importlinter")], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
-    assert "BROKEN" not in proc.stdout and "5 kept, 0 broken" in proc.stdout
+    assert "BROKEN" not in proc.stdout and "6 kept, 0 broken" in proc.stdout
 
 
 def _nested_imports(path: Path):

@@ -26,7 +26,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .. import resources
+from .. import modelica, resources
 
 PAYLOAD_FMU = "TowedPayload.fmu"
 MODELICA_MODEL = "VibroDrive.Examples.TowedPayload"
@@ -170,7 +170,6 @@ def run_libcosim(ssp: Path, step: float, t_end: float = 10.0, sample: float = 0.
 
 def reference(t_end: float = 10.0, sample: float = 0.1, rtol: float = 1e-10) -> Run:
     """The monolithic model of the same physics, VibroDrive.Examples.TowedPayload, by rumoca."""
-    from .. import modelica
     params = {"phi0_3": ROBOT["phi0[3]"], **PAYLOAD}
     df = modelica.simulate(MODELICA_MODEL, stop_time=t_end, output_interval=sample, rtol=rtol,
                            parameters=params, events=False)
