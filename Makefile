@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
 PAYLOAD := build/TowedPayload.fmu
-FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
+FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py fmu_build/documentation.py
 
 .PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
 

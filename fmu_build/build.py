@@ -20,6 +20,7 @@ import fmpy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import model_description as md  # noqa: E402
+from documentation import add_documentation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-fvisibility=hidden"]
@@ -89,12 +90,18 @@ def main(argv=None) -> int:
     parser.add_argument("--cc", default="gcc", help="C compiler (default gcc)")
     parser.add_argument("--fmi2-only", action="store_true",
                         help="skip the FMI 3.0 FMU (by default written beside OUT as NAME-fmi3.fmu)")
+    parser.add_argument("--no-documentation", action="store_true",
+                        help="skip documentation/index.html (it simulates each FMU once)")
     args = parser.parse_args(argv)
     if not 1 <= args.modules <= 99:
         parser.error("--modules must be between 1 and 99")
-    print(build(args.out, args.modules, args.cc))
+    outs = [build(args.out, args.modules, args.cc)]
     if not args.fmi2_only:
-        print(build(fmi3_path(args.out), args.modules, args.cc, fmi_version=3))
+        outs.append(build(fmi3_path(args.out), args.modules, args.cc, fmi_version=3))
+    for out in outs:
+        if not args.no_documentation:
+            add_documentation(out)
+        print(out)
     return 0
 
 
