@@ -40,7 +40,7 @@ $(FMU3): $(FMU)
 	@test -f $@ || $(PY) fmu_build/build.py --out $(FMU)
 
 # the towed payload of the co-simulation example (vibrodrive.coupling)
-$(PAYLOAD): $(VENV)/.installed fmu_build/payload/payload.c fmu_build/payload/build_payload.py
+$(PAYLOAD): $(VENV)/.installed fmu_build/payload/payload.c fmu_build/payload/build_payload.py fmu_build/documentation.py
 	$(PY) fmu_build/payload/build_payload.py --out $(PAYLOAD)
 
 fmu: $(FMU) $(FMU3) $(PAYLOAD)

@@ -13,6 +13,14 @@ def fmu_file(request, fmu_path, fmu3_path):
     return fmu_path if request.param == "fmi2" else fmu3_path
 
 
+@pytest.fixture
+def payload_fmu_path(fmu_path):
+    path = fmu_path.with_name("TowedPayload.fmu")
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `make fmu`")
+    return path
+
+
 def _page(fmu):
     with zipfile.ZipFile(fmu) as z:
         return z.read("documentation/index.html").decode()
@@ -37,3 +45,10 @@ def test_page_plots_two_different_gaits(fmu_file):
     speeds = [float(x) for x in re.findall(r"X\(30 s\) = ([-0-9.]+) m", text)]
     assert len(speeds) == 2 and speeds[1] > 2 * speeds[0] > 0
     assert text.count("<polyline") == 2
+
+
+def test_payload_page_lists_every_variable(payload_fmu_path):
+    text = _page(payload_fmu_path)
+    names = [unescape(n) for n in re.findall(r"<tr><td>(.*?)</td>", text)]
+    assert sorted(names) == sorted(v.name for v in read_model_description(str(payload_fmu_path)).modelVariables)
+    assert "<polyline" in text and re.search(r"stuck \d+% of the time", text)

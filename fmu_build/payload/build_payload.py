@@ -14,6 +14,10 @@ import zipfile
 from pathlib import Path
 
 import fmpy
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from documentation import _plot, _rows  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -78,6 +82,42 @@ def model_description() -> str:
 """
 
 
+def documentation(fmu: Path) -> str:
+    """documentation/index.html: the model, every variable, and the sledge towed at 0.5 m/s."""
+    md = fmpy.read_model_description(str(fmu))
+    t_end, v = 10.0, 0.5
+    signal = np.array([(0.0, 0.0, v), (t_end, v * t_end, v)], dtype=[("time", float), ("x_in", float), ("v_in", float)])
+    r = fmpy.simulate_fmu(str(fmu), input=signal, stop_time=t_end, output_interval=0.005, output=["x_s", "mode"])
+    t = np.asarray(r["time"])
+    stuck = float(np.mean(np.asarray(r["mode"]) == 0))
+    curves = {"towing point x_in = 0.5 t": (t, v * t), "sledge x_s": (t, np.asarray(r["x_s"]))}
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER}</title>
+<style>body{{font-family:sans-serif;max-width:60em;margin:2em auto}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #bbb;padding:2px 6px;font-size:90%}}th{{background:#eee}}</style></head><body>
+<h1>{MODEL_IDENTIFIER}</h1>
+<p>FMI {md.fmiVersion}; Co-Simulation. {html.escape(md.description)}.</p>
+<h2>The model</h2>
+<p>A sledge of mass m_s on a rough floor, Coulomb friction coefficient mu_s (stick&ndash;slip: the
+sledge stays at rest while the tether force T stays within &plusmn;mu_s m_s g), tethered by a
+spring&ndash;damper to a towing point at x_in moving at v_in (the last module of VibroDrive):
+T = k_t (x_in &minus; x_s) + d_t (v_in &minus; v_s), m_s a_s = T &minus; mu_s m_s g sign(v_s).
+The output F_tether = &minus;T is the reaction on the towing body, its F_ext.</p>
+<p>Numerics: the inputs are held over a communication step, so in each mode the sledge is a damped
+linear oscillator: its solution is closed form, and every stop (v_s = 0) is located analytically
+as a zero of a damped cosine. The result does not depend on the communication step for held
+inputs. The tether must be underdamped, d_t &lt; 2 sqrt(k_t m_s) (refused otherwise).</p>
+<h2>Towed at 0.5 m/s from rest</h2>
+<p>Default parameters, inputs from fmpy's input table; the sledge is stuck {100 * stuck:.0f}% of the time.</p>
+{_plot(curves)}
+<h2>Variables</h2>
+<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th>
+<th>description</th></tr>
+{_rows(md)}
+</table></body></html>
+"""
+
+
 def build(out: Path, cc: str = "gcc") -> Path:
     headers = Path(fmpy.__file__).parent / "c-code"
     with tempfile.TemporaryDirectory() as tmp:
@@ -95,6 +135,8 @@ def build(out: Path, cc: str = "gcc") -> Path:
                 if path.is_file():
                     z.write(path, path.relative_to(tmp).as_posix())
         partial.replace(out)
+    with zipfile.ZipFile(out, "a", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("documentation/index.html", documentation(out))
     return out
 
 
