@@ -9,7 +9,10 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "pytools" / "vibrodrive"
 # Imports allowed inside functions: optional back-ends that most runs never use and that
 # cost a noticeable start-up time in every CLI call and sweep worker.
-LAZY = {("sweep.py", "distributed"), ("sweep.py", "distributed.diagnostics.plugin")}
+LAZY = {("sweep.py", "distributed"), ("sweep.py", "distributed.diagnostics.plugin"),
+        # the co-simulation masters are test extras, imported by the example that uses them
+        ("coupling/payload.py", "ecospy.EcosSimulation"), ("coupling/payload.py", "libcosimpy.CosimExecution"),
+        ("coupling/payload.py", "libcosimpy.CosimLogging"), ("coupling/payload.py", "libcosimpy.CosimObserver")}
 
 
 def test_import_contracts_hold():
