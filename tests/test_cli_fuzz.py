@@ -19,7 +19,8 @@ BAD_SPECS = ["phi10", "phi10=", "phi10=0:1", "phi10=a:b:3", "phi10=0:1:x", "phi1
 SKIP = {"-h", "--help", "--out", "--fmu", "--scheduler"}   # paths and addresses: any text is a name
 
 
-VALID = {"--out": "/tmp/vibrodrive-fuzz-never-written.parquet"}   # required options get a valid value
+VALID = {"--out": "/tmp/vibrodrive-fuzz-never-written.parquet",   # required options get a valid value
+         "--parameter": "Omega", "--stop": "1.2"}
 
 
 def _commands():
@@ -93,7 +94,7 @@ def test_bad_options_give_one_line_naming_the_option_and_status_2(case):
 
 
 def test_every_command_is_fuzzed():
-    assert {"steady", "simulate", "average", "compare", "sweep"} <= set(COMMANDS)
+    assert {"steady", "simulate", "average", "compare", "sweep", "orbit", "continue"} <= set(COMMANDS)
     assert all(COMMANDS[c] for c in COMMANDS)
 
 
