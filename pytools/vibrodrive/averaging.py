@@ -222,14 +222,17 @@ class AveragingResult:
 def validity(params) -> dict:
     """Conditions (21) with the thresholds above; |y10|max from eq. (23)."""
     p = _as_params(params)
-    bo2 = p.beta * p.Omega ** 2
+    # Measured against the larger friction coefficient, max(1, k) eps: the mirror x -> -x
+    # maps (eps, beta, k) to (eps k, beta/k, 1/k) and the same motion must be judged alike.
+    f = max(1.0, p.k)
+    bo2 = p.beta * p.Omega ** 2 / f
     s = abs(np.sin((p.phi[0] - p.phi[2]) / 2))
     den = abs(p.Omega ** 2 - 1.0)
-    y10 = SQ2 * p.eps * bo2 * s / den if den > 0 else (np.inf if s > 0 else 0.0)
-    c = {"eps_small": bool(p.eps < EPS_MAX),
+    y10 = SQ2 * p.eps * f * bo2 * s / den if den > 0 else (np.inf if s > 0 else 0.0)
+    c = {"eps_small": bool(p.eps * f < EPS_MAX),
          "beta_Omega2_O1": bool(BO2_RANGE[0] <= bo2 <= BO2_RANGE[1]),
          "y10_O1": bool(Y10_RANGE[0] <= y10 <= Y10_RANGE[1])}
-    return {"eps": p.eps, "beta_Omega2": float(bo2), "y10_max": float(y10),
+    return {"eps": p.eps * f, "beta_Omega2": float(bo2), "y10_max": float(y10),
             "sigma": float(p.sigma), **c,
             "conditions_21": all(c.values()),
             "thresholds": {"eps_max": EPS_MAX, "beta_Omega2": list(BO2_RANGE),
