@@ -306,8 +306,9 @@ def build_parser() -> Parser:
     add_run_options(p)
     p.set_defaults(func=cmd_compare)
 
-    from . import cli_sweep
+    from . import cli_optimize, cli_sweep
     cli_sweep.add_parser(sub)
+    cli_optimize.add_parser(sub)
     return parser
 
 
