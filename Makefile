@@ -5,12 +5,13 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench clean
+.PHONY: help venv fmu test reproduce reproduce-quick design check-modelica fmu-omc bench clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
 	@echo "make reproduce        set up, then reproduce the paper's figures and numbers into results/"
 	@echo "make reproduce-quick  the same on coarser grids (about a minute)"
+	@echo "make design           the design study beyond the paper into results/BEYOND.md (issue 10)"
 	@echo "make fmu              build $(FMU)"
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
@@ -37,6 +38,9 @@ reproduce: $(FMU)
 
 reproduce-quick: $(FMU)
 	$(PY) -m vibrodrive.reproduce --quick
+
+design: $(FMU)
+	$(PY) -m vibrodrive.design.report
 
 check-modelica: $(VENV)/.installed
 	$(PY) -m vibrodrive.modelica --check
