@@ -36,7 +36,6 @@ from .evaluate import STRETCH_SAMPLES, Evaluation, evaluate
 PENALTY = 1e3
 FREE_DEFAULTS = {"phi10": (0.0, 2 * math.pi), "phi20": (0.0, 2 * math.pi), "phi30": (0.0, 2 * math.pi),
                  "Omega": (0.9, 1.3), "k": (0.05, 0.95)}
-_PHASE = {"phi10": 0, "phi20": 1, "phi30": 2}
 
 
 def parse_free(text: str) -> list[tuple[str, float, float]]:
@@ -64,13 +63,21 @@ def parse_free(text: str) -> list[tuple[str, float, float]]:
     return out
 
 
-def with_values(base: Dimensionless, names, x) -> Dimensionless:
-    """base with the free parameters set to x."""
+def _phase_index(name: str) -> int | None:
+    """phi10 -> 0, phi20 -> 1, ... (any chain length); None for other names."""
+    if name.startswith("phi") and name.endswith("0") and name[3:-1].isdigit():
+        return int(name[3:-1]) - 1
+    return None
+
+
+def with_values(base, names, x):
+    """base (Dimensionless, or a design.chain.Chain) with the free parameters set to x."""
     phi = list(base.phi)
     other = {}
     for name, v in zip(names, x):
-        if name in _PHASE:
-            phi[_PHASE[name]] = float(v)
+        i = _phase_index(name)
+        if i is not None:
+            phi[i] = float(v)
         else:
             other[name] = float(v)
     return replace(base, phi=tuple(phi), **other)
@@ -92,14 +99,18 @@ def _worker_init(fmu_path):
 
 
 def _worker_eval(values, window):
-    p = Dimensionless(eps=values[0], beta=values[1], Omega=values[2], k=values[3], phi=values[4:7])
     try:
-        return evaluate(p, fmu=_WORKER_DRIVER, **window).to_dict()
+        if len(values) == 7:
+            p = Dimensionless(eps=values[0], beta=values[1], Omega=values[2], k=values[3], phi=values[4:7])
+            return evaluate(p, fmu=_WORKER_DRIVER, **window).to_dict()
+        from .chain import Chain, evaluate_chain   # a chain of another length, on its own FMU
+        return evaluate_chain(Chain(eps=values[0], beta=values[1], Omega=values[2], k=values[3],
+                                    phi=values[4:]), _WORKER_DRIVER, **window)
     except Exception as e:   # a point the FMU refuses is a result, not a crash of the search
         return {"error": f"{type(e).__name__}: {e}"}
 
 
-def _values(p: Dimensionless) -> tuple:
+def _values(p) -> tuple:
     return (p.eps, p.beta, p.Omega, p.k, *p.phi)
 
 
