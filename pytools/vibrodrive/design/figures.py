@@ -95,3 +95,18 @@ def pareto(path, V, P, front, marks=()):
     ax.set_title("Speed against power over the phases (k = 0.25, $\\phi_{20}$ = 0), paper's robot")
     ax.legend(fontsize=8)
     _save(fig, path)
+
+
+def chain_lines(path, data):
+    """V_s along phi_N0 (other phases 0) per chain length: FMU dots, averaging lines.
+    data: {N: (phi, V_fmu, V_averaging)}."""
+    fig, ax = plt.subplots(figsize=(7, 4.8), constrained_layout=True)
+    for j, (N, (x, V, Va)) in enumerate(sorted(data.items())):
+        color = f"C{j}"
+        ax.plot(x, V, "o", color=color, ms=4, label=f"N = {N}, FMU")
+        ax.plot(x, Va, "-", color=color, lw=1, label=f"N = {N}, averaging (normal modes)")
+    ax.set_xlabel(r"$\phi_{N0}$ (rad), all other phases 0")
+    ax.set_ylabel("$V_s$")
+    ax.set_title("Chains of N modules, k = 0.25, $\\Omega$ = 1.1")
+    ax.legend(fontsize=7, ncol=2)
+    _save(fig, path)

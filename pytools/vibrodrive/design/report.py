@@ -42,6 +42,10 @@ class Config:
     omegas: tuple
     n_pareto: int
     max_stretch: float        # the stretch bound of the Omega study
+    chain_validate: tuple = (2, 4, 5)   # chain lengths checked against the averaging theory
+    chain_line: int = 32                # points along phi_N0 of that check
+    chain_opt_ns: tuple = (2, 3, 4, 5, 6)
+    chain_opt: dict = None
     workers: int | None = None
 
 
@@ -49,11 +53,14 @@ FULL = Config("full", n_map=128, ks=(0.25, 0.75), t_settle=1500.0, periods=20,
               opt=dict(popsize=12, maxiter=30, polish_evaluations=60),
               omega_opt=dict(popsize=8, maxiter=12, polish_evaluations=30),
               omegas=(0.90, 0.93, 0.96, 1.04, 1.06, 1.08, 1.10, 1.13, 1.16, 1.20, 1.25, 1.30),
-              n_pareto=32, max_stretch=0.8)
+              n_pareto=32, max_stretch=0.8,
+              chain_opt=dict(popsize=8, maxiter=20, polish_evaluations=60))
 QUICK = Config("quick", n_map=4, ks=(0.25, 0.75), t_settle=600.0, periods=4,
                opt=dict(popsize=3, maxiter=2, polish_evaluations=4),
                omega_opt=dict(popsize=3, maxiter=1, polish_evaluations=0),
-               omegas=(1.08,), n_pareto=3, max_stretch=0.8)
+               omegas=(1.08,), n_pareto=3, max_stretch=0.8,
+               chain_validate=(2,), chain_line=3, chain_opt_ns=(2,),
+               chain_opt=dict(popsize=3, maxiter=1, polish_evaluations=0))
 
 
 def _f(x, fmt=".4f") -> str:
@@ -94,6 +101,91 @@ def map_section(frame, cfg, marks) -> tuple[list, dict]:
         out.append(f"![V_s map, k = {k:g}](figures/design_map_k{k:g}.png)")
     out.append("")
     return out, facts
+
+
+def _wrap(x: float) -> float:
+    return (x + math.pi) % TWO_PI - math.pi
+
+
+def chain_section(cfg: Config, design: Path, figs: Path, window: dict, workers: int) -> tuple[list, int]:
+    from . import figures
+    from .chain import Chain, averaging_V, chain_fmu, normal_modes
+    out, computed = ["## 5. Chains of N modules\n"], 0
+    out.append("The averaging theory generalised to N modules through the chain's normal modes "
+               "(omega_j = 2 sin(j pi / 2N); first-order averaging of every mode with friction's mean and first "
+               "harmonic in closed form, `vibrodrive.design.chain`; for N = 3 it is the paper's averaging with "
+               "the centre-of-mass ripple and the non-resonant mode's friction kept) against N-module FMUs "
+               "(`fmu_build/build.py --modules N`), at the paper's per-module parameters (eps, beta, "
+               "Omega = 1.1, k = 0.25), along phi_N0 with every other phase 0:\n")
+    out.append("| N | elastic modes omega_j | points | max abs(V_avg − V) | median abs(V_avg − V) | "
+               "max relative error | points where a module sticks |")
+    out.append("|---|---|---|---|---|---|---|")
+    xs = phase_axis(cfg.chain_line)
+    lines_data = {}
+    for N in sorted(set(cfg.chain_validate) | {3}):
+        with Evaluator(cache=design / f"chain_N{N}.jsonl", workers=workers, fmu_path=chain_fmu(N),
+                       **window) as ev:
+            pts = [Chain(phi=(0.0,) * (N - 1) + (x,)) for x in xs]
+            evs = ev(pts)
+            computed += ev.computed
+        V = np.array([e.get("V", math.nan) for e in evs])
+        Va = np.array([averaging_V(p) for p in pts])
+        sticks = sum(max(e.get("stuck_fraction", [0])) > STICK_MIN for e in evs)
+        err = np.abs(Va - V)
+        lines_data[N] = (xs, V, Va)
+        w, _ = normal_modes(N)
+        out.append(f"| {N} | {', '.join(f'{x:.3f}' for x in w[1:])} | {len(xs)} | {_f(float(np.nanmax(err)))} | "
+                   f"{_f(float(np.nanmedian(err)))} | {_f(float(np.nanmax(err / np.abs(V))), '.1%')} | {sticks} |")
+    out.append("")
+    figures.chain_lines(figs / "design_chain_lines.png", lines_data)
+    out.append("![chains: FMU against averaging](figures/design_chain_lines.png)\n")
+    out.append("Fastest phases per chain length (phi10 = 0; differential evolution over the other N − 1 phases), "
+               "beside the fastest travelling wave phi_i0 = (i − 1) Delta (one parameter) and the uncontrolled "
+               "gait (all phases equal):\n")
+    out.append("| N | V_s optimum | phases of the optimum | successive differences phi_(i+1) − phi_i | "
+               "V_s best travelling wave | Delta | V_s uncontrolled | averaging V_s at the optimum | simulations |")
+    out.append("|---|---|---|---|---|---|---|---|---|")
+    chain_rows = []
+    for N in cfg.chain_opt_ns:
+        with Evaluator(cache=design / f"chain_N{N}.jsonl", workers=workers, fmu_path=chain_fmu(N),
+                       **window) as ev:
+            base = Chain(phi=(0.0,) * N)
+            free = [(f"phi{i}0", 0.0, TWO_PI) for i in range(2, N + 1)]
+            r = optimize(base, free, evaluator=ev, **cfg.chain_opt)
+            computed += r.computed
+            wave = optimize(base, [("phi20", 0.0, TWO_PI)], evaluator=_WaveEvaluator(ev, N),
+                            **dict(cfg.chain_opt, popsize=max(5, cfg.chain_opt["popsize"])))
+            computed += ev.computed
+            unc = ev([base])[0]
+        diffs = [_wrap(b - a) for a, b in zip(r.params.phi, r.params.phi[1:])]
+        chain_rows.append((N, r.V))
+        out.append(f"| {N} | {r.V:.4f} | {_phi(r.params.phi)} | {', '.join(f'{d:+.3f}' for d in diffs)} | "
+                   f"{wave.V:.4f} | {wave.params.phi[1] % TWO_PI:.3f} | {unc['V']:.4f} | "
+                   f"{_f(averaging_V(r.params))} | {r.evaluations + wave.evaluations} |")
+    out.append("")
+    if len(chain_rows) > 1:
+        Ns, Vs = np.array(chain_rows).T
+        out.append("V_s of the optimum against N: " + ", ".join(f"N = {int(n)}: {v:.4f}" for n, v in chain_rows)
+                   + f"; the ratio to N = {int(Ns[0])} is " + ", ".join(f"{v / Vs[0]:.2f}" for v in Vs) + ".\n")
+    return out, computed
+
+
+class _WaveEvaluator:
+    """An evaluator of travelling waves phi_i0 = (i - 1) Delta: optimize() sees a chain whose
+    only free 'phase' is Delta = phi20, and each point is mapped to its wave before the FMU."""
+
+    def __init__(self, ev, N):
+        self.ev, self.N = ev, N
+
+    def __call__(self, points):
+        from dataclasses import replace as rep
+        return self.ev([rep(p, phi=tuple(i * p.phi[1] for i in range(self.N))) for p in points])
+
+    def reset_counts(self):
+        self.ev.reset_counts()
+
+    def __getattr__(self, name):
+        return getattr(self.ev, name)
 
 
 def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
@@ -294,6 +386,12 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
     figures.pareto(figs / "design_pareto.png", V * units.velocity, P * units.power, front,
                    marks=[(en[n]["V_mps"], en[n]["P_drive_W"], n) for n in en])
     lines.append("![speed against power](figures/design_pareto.png)\n")
+
+    # ---- chains of N modules
+    log("design: chains of N modules")
+    chain_lines, chain_computed = chain_section(cfg, design, figs, window, workers)
+    total_computed += chain_computed
+    lines += chain_lines
 
     lines.append("## How this was computed\n")
     lines.append(f"FMU (exact event-driven co-simulation, tolerance 1e-8), t_settle = {cfg.t_settle:g}, V_s over "
