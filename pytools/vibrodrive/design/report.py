@@ -76,6 +76,24 @@ def _averaging_V(p: Dimensionless) -> float:
     return max(stable) if stable else math.nan
 
 
+def sticking_text(frame, cfg) -> list:
+    """Where on the maps the modules stick and (21) fails, in terms of |phi10 - phi30|."""
+    out = []
+    d = np.abs((frame["phi10"] - frame["phi30"] + math.pi) % TWO_PI - math.pi).to_numpy()
+
+    def span(mask):
+        return f"|phi10 − phi30| from {d[mask].min():.2f} to {d[mask].max():.2f} rad" if mask.any() else "nowhere"
+    for k in cfg.ks:
+        at = np.isclose(frame["k"], k).to_numpy()
+        s13 = at & ((frame["stuck_fraction_1"] > STICK_MIN) | (frame["stuck_fraction_3"] > STICK_MIN)).to_numpy()
+        s2 = at & (frame["stuck_fraction_2"] > STICK_MIN).to_numpy()
+        bad = at & ~frame["conditions_21"].to_numpy()
+        out.append(f"- k = {k:g}: modules 1 or 3 stick at {span(s13)}; module 2 sticks at {span(s2)}; "
+                   f"conditions (21) fail at {span(bad)}.")
+    out.append("")
+    return out
+
+
 def map_section(frame, cfg, marks) -> tuple[list, dict]:
     out, facts = [], {}
     out.append(f"Maps of V_s over (phi10, phi30) with phi20 = 0 (Omega = {PAPER.Omega:g}), {cfg.n_map} x {cfg.n_map} "
@@ -261,9 +279,7 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
     lines.append("## 1. Phase maps\n")
     sec, map_facts = map_section(frame, cfg, facts_map_marks)
     lines += sec
-    lines.append("Sticking of modules 1 and 3 follows phi10 ≈ phi30 (the paper's mechanism 1) and sticking of "
-                 "module 2 follows |phi10 − phi30| ≈ pi (mechanism 2); conditions (21) fail where "
-                 "|y10|max < 0.1, i.e. near phi10 = phi30.\n")
+    lines += sticking_text(frame, cfg)
     for k in cfg.ks:
         figures.phase_map(figs / f"design_map_k{k:g}.png", frame, k, marks=facts_map_marks if k == 0.25 else
                           [(opt[k].params.phi[0], opt[k].params.phi[2], "optimum")])
