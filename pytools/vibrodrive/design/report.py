@@ -82,14 +82,14 @@ def sticking_text(frame, cfg) -> list:
     d = np.abs((frame["phi10"] - frame["phi30"] + math.pi) % TWO_PI - math.pi).to_numpy()
 
     def span(mask):
-        return f"|phi10 − phi30| from {d[mask].min():.2f} to {d[mask].max():.2f} rad" if mask.any() else "nowhere"
+        return f"at |phi10 − phi30| from {d[mask].min():.2f} to {d[mask].max():.2f} rad" if mask.any() else "nowhere"
     for k in cfg.ks:
-        at = np.isclose(frame["k"], k).to_numpy()
+        at = np.isclose(frame["k"].to_numpy(), k)
         s13 = at & ((frame["stuck_fraction_1"] > STICK_MIN) | (frame["stuck_fraction_3"] > STICK_MIN)).to_numpy()
         s2 = at & (frame["stuck_fraction_2"] > STICK_MIN).to_numpy()
         bad = at & ~frame["conditions_21"].to_numpy()
-        out.append(f"- k = {k:g}: modules 1 or 3 stick at {span(s13)}; module 2 sticks at {span(s2)}; "
-                   f"conditions (21) fail at {span(bad)}.")
+        out.append(f"- k = {k:g}: modules 1 or 3 stick {span(s13)} ({s13.sum()} points); module 2 sticks "
+                   f"{span(s2)} ({s2.sum()} points); conditions (21) fail {span(bad)} ({bad.sum()} points).")
     out.append("")
     return out
 
@@ -161,8 +161,9 @@ def chain_section(cfg: Config, design: Path, figs: Path, window: dict, workers: 
                "beside the fastest travelling wave phi_i0 = (i − 1) Delta (one parameter) and the uncontrolled "
                "gait (all phases equal):\n")
     out.append("| N | V_s optimum | phases of the optimum | successive differences phi_(i+1) − phi_i | "
-               "V_s best travelling wave | Delta | V_s uncontrolled | averaging V_s at the optimum | simulations |")
-    out.append("|---|---|---|---|---|---|---|---|---|")
+               "V_s best travelling wave | Delta | V_s uncontrolled | averaging V_s at the optimum | "
+               "elastic mode nearest Omega | simulations |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
     chain_rows = []
     for N in cfg.chain_opt_ns:
         with Evaluator(cache=design / f"chain_N{N}.jsonl", workers=workers, fmu_path=chain_fmu(N),
@@ -176,15 +177,20 @@ def chain_section(cfg: Config, design: Path, figs: Path, window: dict, workers: 
             computed += ev.computed
             unc = ev([base])[0]
         diffs = [_wrap(b - a) for a, b in zip(r.params.phi, r.params.phi[1:])]
+        w = normal_modes(N)[0][1:]
+        nearest = float(w[np.argmin(np.abs(w - PAPER.Omega))])
         chain_rows.append((N, r.V))
         out.append(f"| {N} | {r.V:.4f} | {_phi(r.params.phi)} | {', '.join(f'{d:+.3f}' for d in diffs)} | "
                    f"{wave.V:.4f} | {wave.params.phi[1] % TWO_PI:.3f} | {unc['V']:.4f} | "
-                   f"{_f(averaging_V(r.params))} | {r.evaluations + wave.evaluations} |")
+                   f"{_f(averaging_V(r.params))} | {nearest:.3f} (Omega − omega_j = {PAPER.Omega - nearest:+.3f}) | "
+                   f"{r.evaluations + wave.evaluations} |")
     out.append("")
     if len(chain_rows) > 1:
         Ns, Vs = np.array(chain_rows).T
         out.append("V_s of the optimum against N: " + ", ".join(f"N = {int(n)}: {v:.4f}" for n, v in chain_rows)
-                   + f"; the ratio to N = {int(Ns[0])} is " + ", ".join(f"{v / Vs[0]:.2f}" for v in Vs) + ".\n")
+                   + f"; the ratio to N = {int(Ns[0])} is " + ", ".join(f"{v / Vs[0]:.2f}" for v in Vs) + ". "
+                   "V_s does not grow with N as such: it is large where an elastic mode of the chain lies "
+                   "near the drive frequency (last column of the table) and the phases can excite it.\n")
     return out, computed
 
 
@@ -264,6 +270,9 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
         total_computed += glob.computed
         glob_S = optimize(base, parse_free("phi10,phi30,Omega=0.9:1.3"), bound, evaluator=evaluator, **cfg.opt)
         total_computed += glob_S.computed
+        # the surface or the feet chosen too: k = f+/f- free
+        glob_k = optimize(base, parse_free("phi10,phi30,k=0.05:0.95"), bound, evaluator=evaluator, **cfg.opt)
+        total_computed += glob_k.computed
 
         # ---- 4. energy over a phase grid, Pareto front
         log("design: energy")
@@ -303,18 +312,19 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
     d13 = (o.params.phi[2] - o.params.phi[0]) % TWO_PI
     mid = ((o.params.phi[0] + o.params.phi[2]) / 2 - o.params.phi[1]) % math.pi
     verdict = "is" if gain <= 1e-4 else "is not"
-    lines.append(f"**(0, 0, 3.1) {verdict} the best phase combination.** The optimum at k = 0.25 is phi = "
-                 f"{_phi(o.params.phi)} with V_s = {o.V:.4f} against {paper['V']:.4f} at (0, 0, 3.1): "
-                 f"{gain:+.4f} ({gain / paper['V']:+.1%}), found with {o.evaluations} simulations. "
-                 f"Its phi30 − phi10 = {d13:.3f} (≈ pi, as the paper's strategy says), and phi20 sits "
-                 f"{min(mid, math.pi - mid):.3f} rad from the midpoint of phi10 and phi30 (mod pi), "
-                 "i.e. the middle module is driven halfway between the end modules, in quadrature with both, "
-                 "where the paper's (0, 0, 3.1) drives it in phase with module 1. "
-                 f"The best point of the {cfg.n_map} x {cfg.n_map} map: V_s = {map_facts[0.25]['V_max']:.4f} at (phi10, phi30) = "
-                 f"({map_facts[0.25]['at'][0]:.3f}, {map_facts[0.25]['at'][1]:.3f}).\n"
-                 if cfg.name == "full" else
-                 f"**(0, 0, 3.1) {verdict} the best phase combination** (quick run: coarse budgets). Optimum "
-                 f"{_phi(o.params.phi)}, V_s = {o.V:.4f} against {paper['V']:.4f} ({gain:+.4f}).\n")
+    quadrature = min(mid, math.pi - mid) < 0.3 and abs(d13 - math.pi) < 0.3
+    text = (f"**(0, 0, 3.1) {verdict} the best phase combination.** The optimum at k = 0.25 is phi = "
+            f"{_phi(o.params.phi)} with V_s = {o.V:.4f} against {paper['V']:.4f} at (0, 0, 3.1): "
+            f"{gain:+.4f} ({gain / paper['V']:+.1%}), found with {o.evaluations} simulations. "
+            f"Its phi30 − phi10 = {d13:.3f}, and phi20 sits {min(mid, math.pi - mid):.3f} rad from the "
+            "midpoint of phi10 and phi30 (mod pi)")
+    if quadrature:
+        text += (": the middle module is driven halfway between the end modules, in quadrature with both "
+                 "(a travelling wave of pi/2 per module), where the paper's (0, 0, 3.1) drives it in phase "
+                 "with module 1")
+    text += (f". The best point of the {cfg.n_map} x {cfg.n_map} map: V_s = {map_facts[0.25]['V_max']:.4f} at "
+             f"(phi10, phi30) = ({map_facts[0.25]['at'][0]:.3f}, {map_facts[0.25]['at'][1]:.3f}).\n")
+    lines.append(text)
     r75 = opt.get(0.75)
     if r75 is not None:
         lines.append(f"At k = 0.75 the best phases are {_phi(r75.params.phi)} with V_s = {r75.V:.4f} "
@@ -348,6 +358,10 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
                      f"{g.params.Omega:.4f}, phi = {_phi(g.params.phi)}, max|eta| = "
                      f"{_f(g.constraints['max_stretch']['value'], '.3f')}{extra}; feasible: "
                      f"{'yes' if g.feasible else 'NO'}; {g.evaluations} simulations.\n")
+    lines.append(f"Friction ratio free as well (k in [0.05, 0.95], phases free, Omega = 1.1, max|eta| ≤ "
+                 f"{cfg.max_stretch:g}): V_s = {_f(glob_k.V)} at k = {glob_k.params.k:.4f}, phi = "
+                 f"{_phi(glob_k.params.phi)}, max|eta| = {_f(glob_k.constraints['max_stretch']['value'], '.3f')}; "
+                 f"feasible: {'yes' if glob_k.feasible else 'NO'}; {glob_k.evaluations} simulations.\n")
     on_bound = glob_S.feasible and glob_S.constraints["max_stretch"]["value"] >= 0.98 * cfg.max_stretch
     lines.append("Near the primary resonance (Omega → 1) V_s and the stretch grow together (friction is the only "
                  "damping), and the steady state takes longer to settle: runs whose two half-windows disagree "
@@ -416,7 +430,8 @@ def run(cfg: Config, out_dir: Path, quiet: bool = False) -> Path:
                  f"reused from earlier runs' caches), {time.time() - t_start:.0f} s on {workers} worker(s).\n")
     (design / "results.json").write_text(json.dumps(
         {"optimum": {str(k): r.to_dict() for k, r in opt.items()}, "reference": ref, "omega": omega_rows,
-         "omega_free": glob_S.to_dict(), "omega_free_force_bound": glob.to_dict()}, indent=1, default=float))
+         "omega_free": glob_S.to_dict(), "omega_free_force_bound": glob.to_dict(),
+         "k_free": glob_k.to_dict()}, indent=1, default=float))
     path = out_dir / "BEYOND.md"
     path.write_text("\n".join(lines) + "\n")
     log(f"design: wrote {path}")
