@@ -87,13 +87,14 @@ def pareto(path, V, P, front, marks=()):
     fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
     ax.plot(V, P, ".", color="0.7", ms=3, label="phase grid")
     ax.plot(np.asarray(V)[front], np.asarray(P)[front], "r.-", label="Pareto front")
-    for v, p, label in marks:
-        ax.plot([v], [p], "k*", ms=11, mfc="w")
-        ax.annotate(label, (v, p), xytext=(6, -10), textcoords="offset points", fontsize=8)
+    v = np.linspace(0, max([np.nanmax(V)] + [m[0] for m in marks]), 2)
+    for j, (vm, pm, label) in enumerate(marks):   # lines of constant energy per metre through the marks
+        ax.plot(v, v * pm / vm, ":", color=f"C{j}", lw=0.9, label=f"{pm / vm:.2f} J/m ({label})")
+        ax.plot([vm], [pm], "*", color=f"C{j}", ms=11, mec="k")
+    ax.legend(fontsize=7, loc="upper left")
     ax.set_xlabel("$V_s$ (m/s)")
     ax.set_ylabel("mean drive power (W)")
     ax.set_title("Speed against power over the phases (k = 0.25, $\\phi_{20}$ = 0), paper's robot")
-    ax.legend(fontsize=8)
     _save(fig, path)
 
 
