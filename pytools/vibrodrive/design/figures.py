@@ -40,14 +40,13 @@ def phase_map(path, frame, k, marks=()):
         cs = ax.contour(p30, p10, Va, levels=levels, colors="w", linewidths=0.8)
         ax.clabel(cs, fontsize=7, fmt="%.2g")
     X, Y = np.meshgrid(p30, p10)
-    with plt.rc_context({"hatch.color": "0.85", "hatch.linewidth": 0.6}):
-        ax.contourf(X, Y, 1.0 - ok21, levels=[0.5, 1.5], hatches=["//"], colors="none")
+    ax.contourf(X, Y, 1.0 - ok21, levels=[0.5, 1.5], colors=["magenta"], alpha=0.35)
     ax.contour(X, Y, np.maximum(s[0], s[2]), levels=[STICK_MIN], colors="red", linewidths=1.6)
     ax.contour(X, Y, s[1], levels=[STICK_MIN], colors="orange", linewidths=1.6, linestyles="--")
     handles = [Line2D([], [], color="w", lw=0.8, label="averaging $V_s$ (white)"),
                Line2D([], [], color="red", lw=1.6, label="module 1 or 3 sticks (> 1 %)"),
                Line2D([], [], color="orange", lw=1.6, ls="--", label="module 2 sticks (> 1 %)"),
-               Patch(facecolor="0.3", hatch="//", edgecolor="0.85", label="conditions (21) fail")]
+               Patch(facecolor="magenta", alpha=0.35, label="conditions (21) fail")]
     for x10, x30, label in marks:
         ax.plot([x30 % (2 * math.pi)], [x10 % (2 * math.pi)], "k*", ms=12, mfc="w")
         ax.annotate(label, (x30 % (2 * math.pi), x10 % (2 * math.pi)), xytext=(6, 6),

@@ -179,15 +179,18 @@ def chain_section(cfg: Config, design: Path, figs: Path, window: dict, workers: 
         diffs = [_wrap(b - a) for a, b in zip(r.params.phi, r.params.phi[1:])]
         w = normal_modes(N)[0][1:]
         nearest = float(w[np.argmin(np.abs(w - PAPER.Omega))])
-        chain_rows.append((N, r.V))
+        chain_rows.append((N, r.V, wave.V))
         out.append(f"| {N} | {r.V:.4f} | {_phi(r.params.phi)} | {', '.join(f'{d:+.3f}' for d in diffs)} | "
                    f"{wave.V:.4f} | {wave.params.phi[1] % TWO_PI:.3f} | {unc['V']:.4f} | "
                    f"{_f(averaging_V(r.params))} | {nearest:.3f} (Omega − omega_j = {PAPER.Omega - nearest:+.3f}) | "
                    f"{r.evaluations + wave.evaluations} |")
     out.append("")
+    out.append("Against the best travelling wave, the optimum is faster by " + ", ".join(
+        f"{v / w - 1:+.1%} (N = {n})" for n, v, w in chain_rows) + ": within 1 % the optimum is a travelling "
+        "wave for N = " + (", ".join(str(n) for n, v, w in chain_rows if v / w - 1 < 0.01) or "none") + ".\n")
     if len(chain_rows) > 1:
-        Ns, Vs = np.array(chain_rows).T
-        out.append("V_s of the optimum against N: " + ", ".join(f"N = {int(n)}: {v:.4f}" for n, v in chain_rows)
+        Ns, Vs, _ = np.array(chain_rows).T
+        out.append("V_s of the optimum against N: " + ", ".join(f"N = {int(n)}: {v:.4f}" for n, v, _ in chain_rows)
                    + f"; the ratio to N = {int(Ns[0])} is " + ", ".join(f"{v / Vs[0]:.2f}" for v in Vs) + ". "
                    "V_s does not grow with N as such: it is large where an elastic mode of the chain lies "
                    "near the drive frequency (last column of the table) and the phases can excite it.\n")
