@@ -7,13 +7,14 @@ FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
 PAYLOAD := build/TowedPayload.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py fmu_build/documentation.py
 
-.PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
+.PHONY: help venv fmu cross-check test reproduce reproduce-quick design check-modelica fmu-omc bench dist dist-check clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
 	@echo "make reproduce        set up, then reproduce the paper's figures and numbers into results/"
 	@echo "make reproduce-quick  the same on coarser grids (about a minute)"
 	@echo "make fmu              build $(FMU), $(FMU3) and $(PAYLOAD)"
+	@echo "make design           the design study beyond the paper into results/BEYOND.md (issue 10)"
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"
@@ -55,6 +56,9 @@ reproduce: $(FMU) $(PAYLOAD)
 reproduce-quick: $(FMU) $(PAYLOAD)
 	$(PY) -m vibrodrive.paper.fang_xu_2012 --quick
 	$(PY) -m vibrodrive.coupling --quick
+
+design: $(FMU)
+	$(PY) -m vibrodrive.design.report
 
 check-modelica: $(VENV)/.installed
 	$(PY) -m vibrodrive.modelica --check

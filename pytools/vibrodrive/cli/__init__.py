@@ -1,4 +1,4 @@
-"""Command-line interface: `vibrodrive steady|simulate|average|compare|sweep|orbit|continue`.
+"""Command-line interface: `vibrodrive steady|simulate|average|compare|sweep|orbit|continue|optimize`.
 
 Every parameter option defaults to the paper's case, so
 `vibrodrive steady --k 0.25 --phi 0 0 3.1 --json` is the paper's optimum.
@@ -11,10 +11,10 @@ import sys
 
 from ..fmu.driver import FMUError
 from ..parameters import ParameterError
-from . import average, compare, continuation, orbit, simulate, steady, sweep
+from . import average, compare, continuation, optimize, orbit, simulate, steady, sweep
 from ._common import Parser, UsageError, option_for
 
-COMMANDS = (steady, simulate, average, compare, sweep, orbit, continuation)
+COMMANDS = (steady, simulate, average, compare, sweep, orbit, continuation, optimize)
 
 
 def build_parser() -> Parser:
