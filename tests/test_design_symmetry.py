@@ -23,11 +23,13 @@ from vibrodrive import sweep
 from vibrodrive.theory.averaging import solve, validity
 from vibrodrive.cli import main
 from vibrodrive.parameters import PAPER, Dimensional, Dimensionless
+from vibrodrive.rules import STICK_MIN
 from vibrodrive.fmu.simulation import steady_state
 
 POINTS = [(0.25, (0.0, 0.0, 3.0), ()), (0.75, (0.0, 0.0, 3.0), (2,)), (0.75, (2.95, 0.0, 3.0), (1, 3))]
 IDS = ["k0.25-no-stick", "k0.75-module2-sticks", "k0.75-modules13-stick"]
-STICK = 0.01
+STICK = STICK_MIN
+SETTLE = 3000.0   # settled by the stricter convergence test at every point here
 
 
 def mirror(p: Dimensionless, shift: float = math.pi) -> Dimensionless:
@@ -37,7 +39,9 @@ def mirror(p: Dimensionless, shift: float = math.pi) -> Dimensionless:
 
 @pytest.fixture(scope="module")
 def base(fmu):
-    return {(k, phi): steady_state(Dimensionless(k=k, phi=phi), fmu=fmu) for k, phi, _ in POINTS}
+    # 3000: by the stricter convergence test (an earlier window must agree too) the
+    # k = 0.25 point is still drifting by 1e-3 between t = 750 and 1500
+    return {(k, phi): steady_state(Dimensionless(k=k, phi=phi), t_settle=SETTLE, fmu=fmu) for k, phi, _ in POINTS}
 
 
 @pytest.mark.parametrize("k, phi, sticking", POINTS, ids=IDS)
@@ -49,7 +53,7 @@ def test_points_have_the_stick_slip_they_are_chosen_for(base, k, phi, sticking):
 
 @pytest.mark.parametrize("k, phi, sticking", POINTS, ids=IDS)
 def test_relabelling_end_modules_keeps_V_and_swaps_their_sticking(fmu, base, k, phi, sticking):
-    s, r = base[(k, phi)], steady_state(Dimensionless(k=k, phi=phi[::-1]), fmu=fmu)
+    s, r = base[(k, phi)], steady_state(Dimensionless(k=k, phi=phi[::-1]), t_settle=SETTLE, fmu=fmu)
     assert r.V == pytest.approx(s.V, rel=1e-9, abs=1e-12)
     assert r.stuck_fraction == pytest.approx(s.stuck_fraction[::-1], abs=1e-8)
 
@@ -57,7 +61,7 @@ def test_relabelling_end_modules_keeps_V_and_swaps_their_sticking(fmu, base, k, 
 @pytest.mark.parametrize("k, phi, sticking", POINTS, ids=IDS)
 def test_mirror_reverses_V_exactly(fmu, base, k, phi, sticking):
     s = base[(k, phi)]
-    m = steady_state(mirror(Dimensionless(k=k, phi=phi)), fmu=fmu)
+    m = steady_state(mirror(Dimensionless(k=k, phi=phi)), t_settle=SETTLE, fmu=fmu)
     assert m.V == pytest.approx(-s.V, rel=1e-8, abs=1e-12)
     assert m.stuck_fraction == pytest.approx(s.stuck_fraction, abs=1e-8)
     assert m.switches_per_module == s.switches_per_module
@@ -67,18 +71,18 @@ def test_mirror_reverses_V_exactly(fmu, base, k, phi, sticking):
 @pytest.mark.parametrize("shift", [1.234, -2.5])
 def test_common_phase_shift_keeps_the_steady_V(fmu, base, k, phi, sticking, shift):
     s = base[(k, phi)]
-    r = steady_state(Dimensionless(k=k, phi=tuple(x + shift for x in phi)), fmu=fmu)
+    r = steady_state(Dimensionless(k=k, phi=tuple(x + shift for x in phi)), t_settle=SETTLE, fmu=fmu)
     assert r.converged
     assert r.V == pytest.approx(s.V, rel=1e-5, abs=1e-8)
     assert r.stuck_fraction == pytest.approx(s.stuck_fraction, abs=1e-5)
     # the mirror without the pi shift, so it combines both symmetries
-    m0 = steady_state(mirror(Dimensionless(k=k, phi=phi), shift=0.0), fmu=fmu)
+    m0 = steady_state(mirror(Dimensionless(k=k, phi=phi), shift=0.0), t_settle=SETTLE, fmu=fmu)
     assert m0.V == pytest.approx(-s.V, rel=1e-5, abs=1e-8)
 
 
 @pytest.mark.parametrize("phi", [(0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (2.95, 0.0, 3.0), (1.0, 0.0, 2.0)])
 def test_equal_friction_gives_no_drift(fmu, phi):
-    s = steady_state(Dimensionless(k=1.0, phi=phi), fmu=fmu)
+    s = steady_state(Dimensionless(k=1.0, phi=phi), t_settle=SETTLE, fmu=fmu)
     assert s.converged
     # the drift scale of these phases at k = 0.25 is 0.1 .. 0.45
     assert abs(s.V) < 1e-7
@@ -133,7 +137,7 @@ def test_sweep_takes_k_above_one(fmu_path):
 
 def test_dimensional_mirror_swaps_the_friction_coefficients(fmu):
     d = Dimensional(phi0=(0.0, 0.0, 3.0))
-    s = steady_state(d, fmu=fmu)
+    s = steady_state(d, t_settle=SETTLE, fmu=fmu)
     m = steady_state(Dimensional(f_plus=d.f_minus, f_minus=d.f_plus, phi0=tuple(x + math.pi for x in d.phi0)),
-                     fmu=fmu)
+                     t_settle=SETTLE, fmu=fmu)
     assert m.V_mps == pytest.approx(-s.V_mps, rel=1e-8)
