@@ -27,23 +27,28 @@ def test_settling_too_short_is_not_converged(fmu, t_settle):
 
 
 def test_settled_window_is_converged(fmu):
-    s = steady_state(OPTIMAL, t_settle=1500.0, fmu=fmu)
+    # at 1500 the halves agree (4.3e-7) but V after 750 is still 1.1e-3 lower: not converged
+    assert not steady_state(OPTIMAL, t_settle=1500.0, fmu=fmu).converged
+    s = steady_state(OPTIMAL, t_settle=3000.0, fmu=fmu)
     assert s.converged
-    assert abs(s.V_halves[0] - s.V_halves[1]) < 1e-5   # measured 4.3e-7
+    assert abs(s.V_halves[0] - s.V_halves[1]) < 1e-5 and abs(s.V_early - s.V) < 1e-5
 
 
 def test_stick_slip_from_rest_is_not_converged(fmu):
-    # the first periods from rest differ (measured 3.2e-3 between halves); by t = 50 they agree
+    # the first periods from rest differ (measured 3.2e-3 between halves); at t = 50 the
+    # halves agree but V after t = 25 is 5e-3 off; by t = 100 both agree
     assert not steady_state(STICK_SLIP, t_settle=0.0, fmu=fmu).converged
-    assert steady_state(STICK_SLIP, t_settle=50.0, fmu=fmu).converged
+    assert not steady_state(STICK_SLIP, t_settle=50.0, fmu=fmu).converged
+    assert steady_state(STICK_SLIP, t_settle=100.0, fmu=fmu).converged
 
 
 def test_convergence_tolerances_are_the_ones_passed(fmu):
-    # at t = 600 the halves differ by 9.0e-4 with V = 0.4474
+    # at t = 600 the halves differ by 9.0e-4 with V = 0.4474, and V after t = 300 is
+    # 0.4235 (2.4e-2 lower): the earlier window decides
     assert not steady_state(OPTIMAL, t_settle=600.0, fmu=fmu).converged
-    assert steady_state(OPTIMAL, t_settle=600.0, converge_rtol=3e-3, fmu=fmu).converged
-    assert steady_state(OPTIMAL, t_settle=600.0, converge_atol=1e-3, fmu=fmu).converged
-    assert not steady_state(OPTIMAL, t_settle=600.0, converge_rtol=1e-3, converge_atol=4e-4, fmu=fmu).converged
+    assert steady_state(OPTIMAL, t_settle=600.0, converge_rtol=6e-2, fmu=fmu).converged
+    assert steady_state(OPTIMAL, t_settle=600.0, converge_atol=3e-2, fmu=fmu).converged
+    assert not steady_state(OPTIMAL, t_settle=600.0, converge_rtol=1e-3, converge_atol=2e-2, fmu=fmu).converged
 
 
 def test_reference_solver_also_reports_the_transient():

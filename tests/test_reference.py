@@ -89,7 +89,7 @@ def test_fig17_uncontrolled():
 
 
 def test_fig17_optimal():
-    res = steady(0.25, (0.0, 0.0, 3.1), t_settle=1500.0)  # slow first-mode transient
+    res = steady(0.25, (0.0, 0.0, 3.1), t_settle=3000.0)  # slow first-mode transient: 1500 is not settled
     assert res["converged"]
     assert res["V"] == pytest.approx(0.45, abs=0.005)  # paper: 0.45
     assert max(res["stuck_fraction"]) == 0.0

@@ -18,6 +18,7 @@ from ._common import UsageError, add_parameter_options, describe, dimensionless_
 
 _periods = number(int, at_least=1)
 _positive = number(float, above=0)
+_finite = number(float)   # found by tests/test_cli_fuzz.py: --stop nan ran a one-point "continuation"
 
 
 def cmd_continue(args) -> int:
@@ -47,7 +48,7 @@ def add_parser(sub):
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_parameter_options(p)
     p.add_argument("--parameter", required=True, choices=("Omega", "k", "phi1", "phi2", "phi3"))
-    p.add_argument("--stop", type=float, required=True, help="value of the parameter to continue to")
+    p.add_argument("--stop", type=_finite, required=True, help="value of the parameter to continue to")
     p.add_argument("--step", type=_positive, default=0.02, help="initial step (default 0.02)")
     p.add_argument("--periods", type=_periods, default=1, help="period multiplicity p of the orbit (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
