@@ -43,5 +43,27 @@ def write_report(path: Path, claims, *, cfg, figures, timings, total, fig_dir: P
     for k, v in timings.items():
         L.append(f"| {_cell(k)} | {v:.1f} |")
     L.append(f"| total | {total:.1f} |")
+    L += ["", "## Beyond the paper", "",
+          "Studies the paper does not make, each with its own command and report beside this one, every "
+          "number in them computed by the run that wrote that report (they are not rerun here):", ""]
+    L += [f"- [{name}]({name}): {what} (`{how}`)" for name, what, how in BEYOND]
     L.append("")
     path.write_text("\n".join(L))
+
+
+# the other reports under results/, by what writes them
+BEYOND = [
+    ("BEYOND.md", "designing a faster robot: 128 x 128 phase maps, the optimum over phases and Omega under a "
+                  "stretch bound, energy per metre, the speed-power front, chains of N modules", "make design"),
+    ("ORBITS.md", "periodic orbits by shooting, Floquet multipliers, continuation and bifurcation diagrams, "
+                  "coexisting attractors, stroboscopic sections",
+     "python -m vibrodrive.dynamics.figures bifurcation|basins|sections"),
+    ("COUPLING.md", "the FMU in co-simulation: a towed payload (second FMU, SSP, ecos and libcosim) with its "
+                    "coupling error against a monolithic model, and a gait switch by a master's controller",
+     "python -m vibrodrive.coupling, part of make reproduce"),
+    ("robustness.md", "the FMI API fuzzed under AddressSanitizer and UBSan, valgrind, Zeno guards, long runs",
+     "make fuzz"),
+    ("mutation.md", "planted C mutants and mutmut on the core modules: what the tests kill", "make mutation"),
+    ("cross-check.md", "the FMI cross-check layout of both FMUs, validated", "make cross-check"),
+    ("bench.md", "speed, measured as ratios in one run", "make bench"),
+]
