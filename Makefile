@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench clean
+.PHONY: help venv fmu test reproduce reproduce-quick check-modelica fmu-omc bench mutation clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -15,6 +15,7 @@ help:
 	@echo "make check-modelica   compile and simulate the Modelica package with rumoca"
 	@echo "make fmu-omc          export the FMU from the Modelica source with OpenModelica (needs omc)"
 	@echo "make bench            speed benchmarks into results/bench.md"
+	@echo "make mutation         mutation campaign (planted C/Python bugs + mutmut) into results/mutation.md"
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -46,6 +47,13 @@ fmu-omc:
 
 bench: $(FMU)
 	$(PY) benchmarks/bench.py --out results/bench.md
+
+$(VENV)/.mutation: $(VENV)/.installed
+	$(PY) -m pip install --quiet -e '.[test,mutation]'
+	touch $@
+
+mutation: $(FMU) $(VENV)/.mutation
+	$(PY) mutation/run.py --jobs 2 --out results/mutation.md
 
 clean:
 	rm -rf build

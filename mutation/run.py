@@ -32,10 +32,14 @@ from equivalent import EQUIVALENT  # noqa: E402
 
 FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
 MUTMUT_MODULES = ["parameters", "averaging", "analysis", "simulation"]
+# fast in-process tests only: mutmut runs the tests covering each mutated function, and the
+# scipy-reference, RK4, CLI and subprocess tests would cost minutes per surviving mutant
+# without seeing the mutated code (subprocesses import the unmutated package)
 MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/test_negative_cases.py",
                 "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
-                "-k", "not rk4 and not cli and not rebuilt and not chain_length and not model_exchange "
-                      "and not validate and not schema and not misuse and not simultaneous_switches_are_counted"]
+                "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
+                      "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
+                      "and not schema and not misuse and not simultaneous_switches_are_counted"]
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")
 

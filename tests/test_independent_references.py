@@ -78,6 +78,20 @@ def test_loose_tolerance_keeps_v_s(fmu, k, phi):
     assert loose.switches_per_module == tight.switches_per_module
 
 
+def test_loose_tolerance_finds_every_switch_at_a_coupled_point(fmu):
+    """Module 1 sticks for 98% of the window while its neighbour slides: at loose
+    tolerances the steps are long, and module 1's excursions out of the friction cone
+    are found only through the rate of its force, springs included.  (Found by a
+    random search for a point that tells a wrong stuck-force rate apart.)"""
+    p = Dimensionless(k=0.9, phi=(4.43, 1.68, 3.86), beta=2.3575710524170908)
+    ref = reference_window(p, 100.0, 10)
+    assert ref["switches"] == (20, 20, 40)
+    for tolerance in (1e-4, 1e-6, 1e-8):
+        s = steady_state(p, t_settle=100.0, periods=10, tolerance=tolerance, fmu=fmu)
+        assert s.switches_per_module == ref["switches"], tolerance
+        assert s.stuck_fraction == pytest.approx(ref["stuck"], abs=1e-3)
+
+
 def test_fig17_optimum_from_both_solvers_is_the_papers():
     # the paper's 0.45 for phi = (0, 0, 3.1), from the reference alone (FMU: test_fmu)
     p = Dimensionless(k=0.25, phi=FIG17["optimal"])
