@@ -103,6 +103,12 @@ MUTANTS = [
     Mutant("C22-tol-rest-threshold", MODEL, "if (F < -model_F_minus(p)) return MODE_BACKWARD;",
            "if (F < -model_F_plus(p)) return MODE_BACKWARD;",
            "rest rule: backward threshold F+ instead of F-"),
+    Mutant("C25-reset-keeps-parameters", "fmu_build/src/fmi2.c",
+           "memset(&inst->model, 0, sizeof inst->model);\n    model_default_parameters(&inst->model.p);",
+           "memset(&inst->model, 0, sizeof inst->model);",
+           "fmi2Reset leaves the parameters zeroed instead of restoring their defaults"),
+    Mutant("C26-reset-solver-kept", "fmu_build/src/solver.c", "memset(s, 0, sizeof *s);\n", "\n",
+           "solver state (step size, counters, dense output) not cleared when a run starts"),
     # ── root finding and booking ──
     Mutant("C23-illinois-plain-falsi", SOLVER, "if (side == -1) fa *= 0.5;", "if (side == -1) fa *= 1.0;",
            "root finder: plain regula falsi on one side (slower convergence, same root)"),

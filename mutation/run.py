@@ -39,7 +39,7 @@ MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/te
                 "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
-                      "and not schema and not misuse and not simultaneous_switches_are_counted"]
+                      "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")
 
@@ -83,6 +83,10 @@ def first_failure(output: str) -> str:
     return "?"
 
 
+SMOKE_TESTS = ["tests/test_independent_references.py", "-k", "closed_form_default or grazing"]
+SMOKE_TIMEOUT = 120.0  # the unmutated smoke run takes about 5 s
+
+
 @dataclass
 class PlantedResult:
     mutant: Mutant
@@ -104,11 +108,18 @@ def run_planted(m: Mutant, timeout: float) -> PlantedResult:
             if b.returncode != 0:
                 return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
                                      time.perf_counter() - t)
-        try:
-            r = subprocess.run(pytest_cmd(m.tests), cwd=tree, env=env, capture_output=True, text=True,
-                               timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return PlantedResult(m, "timeout", f"tests ran over {timeout:.0f} s", time.perf_counter() - t)
+        # a mutant that makes the FMU crawl (tiny steps, endless events) is caught by a
+        # short smoke run first, instead of by the long timeout of the whole subset
+        stages = [(SMOKE_TESTS, SMOKE_TIMEOUT)] if m.is_c else []
+        for tests, limit in stages + [(m.tests, timeout)]:
+            try:
+                r = subprocess.run(pytest_cmd(tests), cwd=tree, env=env, capture_output=True, text=True,
+                                   timeout=limit)
+            except subprocess.TimeoutExpired:
+                return PlantedResult(m, "timeout", f"{' '.join(tests)[:60]}... ran over {limit:.0f} s",
+                                     time.perf_counter() - t)
+            if r.returncode != 0:
+                break
         status = "survived" if r.returncode == 0 else "killed"
         detail = first_failure(r.stdout) if status == "killed" else r.stdout.strip().splitlines()[-1]
         return PlantedResult(m, status, detail, time.perf_counter() - t)
@@ -167,6 +178,8 @@ def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
             run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
                                  capture_output=True, text=True, timeout=timeout)
             log = run.stdout + run.stderr
+            if run.returncode != 0:
+                raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
         except subprocess.TimeoutExpired as e:
             log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
         res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
@@ -180,11 +193,32 @@ def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
             counts.setdefault(module, {}).setdefault(status, 0)
             counts[module][status] += 1
             if status != "killed":
-                diff = subprocess.run([str(mutmut), "show", name], cwd=tree, env=env,
-                                      capture_output=True, text=True).stdout
-                survivors.append((name, status, diff))
-        tail = "\n".join(x for x in log.replace("\r", "\n").splitlines() if x.strip() and "⠋" not in x)[-1500:]
+                survivors.append((name, status, mutant_diff(tree, name)))
+        tail = _clean(log)[-1500:]
         return MutmutResult(counts, survivors, time.perf_counter() - t, tail)
+
+
+def _clean(log: str) -> str:
+    """mutmut's output without its spinner frames."""
+    lines = log.replace("\r", "\n").splitlines()
+    return "\n".join(x for x in lines if x.strip() and not any(c in x for c in "⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏"))
+
+
+def mutant_diff(tree: Path, name: str) -> str:
+    """Diff of one mutmut mutant against the original function, read from the mutated
+    module mutmut writes (mutants/src/...), as `mutmut show` does but without a process
+    per mutant."""
+    import ast
+    import difflib
+    _, module, func = name.split(".", 2)
+    path = tree / "mutants" / "src" / "vibrodrive" / f"{module}.py"
+    text = path.read_text()
+    defs = {n.name: n for n in ast.walk(ast.parse(text)) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    base = func.rsplit("__mutmut_", 1)[0]
+    if func not in defs or base + "__mutmut_orig" not in defs:
+        return ""
+    body = lambda n: ast.get_source_segment(text, n).splitlines()[1:]  # noqa: E731  (def line differs by name)
+    return "\n".join(difflib.unified_diff(body(defs[base + "__mutmut_orig"]), body(defs[func]), lineterm="", n=0))
 
 
 def changed_lines(diff: str) -> tuple[str, str]:
