@@ -158,11 +158,15 @@ class MutmutResult:
     log_tail: str
 
 
-def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
+def run_mutmut(jobs: int, modules, timeout: float, keep: Path | None = None) -> MutmutResult:
+    """mutmut in a fresh temporary copy (kept at `keep` if given, so an interrupted run can
+    be resumed with --mutmut-resume)."""
     t = time.perf_counter()
-    mutmut = Path(sys.executable).parent / "mutmut"
     with tempfile.TemporaryDirectory(prefix="mutmut-") as tmp:
-        tree = Path(tmp)
+        tree = Path(keep) if keep else Path(tmp)
+        if keep and tree.exists():
+            shutil.rmtree(tree)
+        tree.mkdir(parents=True, exist_ok=True)
         shutil.copytree(ROOT / "pytools" / "vibrodrive", tree / "src" / "vibrodrive", ignore=IGNORE)
         shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
         (tree / "build").mkdir()
@@ -172,30 +176,37 @@ def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
         q = lambda xs: ", ".join(f'"{x}"' for x in xs)  # noqa: E731
         (tree / "pyproject.toml").write_text(MUTMUT_PYPROJECT.format(
             modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(MUTMUT_TESTS)))
-        env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
-        env.pop("PYTHONPATH", None)
-        try:
-            run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
-                                 capture_output=True, text=True, timeout=timeout)
-            log = run.stdout + run.stderr
-            if run.returncode != 0:
-                raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
-        except subprocess.TimeoutExpired as e:
-            log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
-        res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
-                             capture_output=True, text=True)
-        counts, survivors = {}, []
-        for line in res.stdout.splitlines():
-            m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
-            if not m:
-                continue
-            name, module, status = m.group(1), m.group(2), m.group(3).strip()
-            counts.setdefault(module, {}).setdefault(status, 0)
-            counts[module][status] += 1
-            if status != "killed":
-                survivors.append((name, status, mutant_diff(tree, name)))
-        tail = _clean(log)[-1500:]
-        return MutmutResult(counts, survivors, time.perf_counter() - t, tail)
+        return resume_mutmut(tree, jobs, timeout, t)
+
+
+def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None) -> MutmutResult:
+    """Run (or continue: mutmut keeps every verdict in mutants/) mutmut in `tree`, then
+    collect its verdicts."""
+    t = time.perf_counter() if t is None else t
+    mutmut = Path(sys.executable).parent / "mutmut"
+    env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
+    env.pop("PYTHONPATH", None)
+    try:
+        run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
+                             capture_output=True, text=True, timeout=timeout)
+        log = run.stdout + run.stderr
+        if run.returncode != 0:
+            raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
+    except subprocess.TimeoutExpired as e:
+        log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
+    res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
+                         capture_output=True, text=True)
+    counts, survivors = {}, []
+    for line in res.stdout.splitlines():
+        m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
+        if not m:
+            continue
+        name, module, status = m.group(1), m.group(2), m.group(3).strip()
+        counts.setdefault(module, {}).setdefault(status, 0)
+        counts[module][status] += 1
+        if status != "killed":
+            survivors.append((name, status, mutant_diff(tree, name)))
+    return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
 
 
 def _clean(log: str) -> str:
@@ -289,7 +300,9 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-planted", action="store_true")
     ap.add_argument("--skip-mutmut", action="store_true")
     ap.add_argument("--timeout", type=float, default=600, help="seconds per planted mutant's tests")
-    ap.add_argument("--mutmut-timeout", type=float, default=1500, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-timeout", type=float, default=3600, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
+    ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
     args = ap.parse_args(argv)
     t = time.perf_counter()
@@ -310,7 +323,10 @@ def main(argv=None) -> int:
     mm = None
     if not args.skip_mutmut:
         print("mutmut ...", flush=True)
-        mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout)
+        if args.mutmut_resume:
+            mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
+        else:
+            mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout, args.mutmut_keep)
         print({k: v for k, v in mm.counts.items()}, flush=True)
     write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
     print(f"-> {args.out}")
