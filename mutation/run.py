@@ -14,6 +14,7 @@ Two parts, both on temporary copies of the project (the work tree is never touch
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import re
 import shutil
@@ -215,21 +216,27 @@ def _clean(log: str) -> str:
     return "\n".join(x for x in lines if x.strip() and not any(c in x for c in "⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏"))
 
 
+@functools.lru_cache(maxsize=None)
+def _mutated_module(path: Path):
+    import ast
+    text = path.read_text()
+    lines = text.splitlines()
+    # body of every function (its def line dropped: the names differ), by name
+    return text, {n.name: lines[n.lineno:n.end_lineno] for n in ast.walk(ast.parse(text))
+                  if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+
+
 def mutant_diff(tree: Path, name: str) -> str:
     """Diff of one mutmut mutant against the original function, read from the mutated
     module mutmut writes (mutants/src/...), as `mutmut show` does but without a process
     per mutant."""
-    import ast
     import difflib
     _, module, func = name.split(".", 2)
-    path = tree / "mutants" / "src" / "vibrodrive" / f"{module}.py"
-    text = path.read_text()
-    defs = {n.name: n for n in ast.walk(ast.parse(text)) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    text, defs = _mutated_module(tree / "mutants" / "src" / "vibrodrive" / f"{module}.py")
     base = func.rsplit("__mutmut_", 1)[0]
     if func not in defs or base + "__mutmut_orig" not in defs:
         return ""
-    body = lambda n: ast.get_source_segment(text, n).splitlines()[1:]  # noqa: E731  (def line differs by name)
-    return "\n".join(difflib.unified_diff(body(defs[base + "__mutmut_orig"]), body(defs[func]), lineterm="", n=0))
+    return "\n".join(difflib.unified_diff(defs[base + "__mutmut_orig"], defs[func], lineterm="", n=0))
 
 
 def changed_lines(diff: str) -> tuple[str, str]:
