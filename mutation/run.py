@@ -187,6 +187,14 @@ def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None)
     mutmut = Path(sys.executable).parent / "mutmut"
     env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
     env.pop("PYTHONPATH", None)
+    if timeout <= 0:  # collect only
+        log = "(verdicts collected from an earlier run, see the campaign notes)"
+    else:
+        log = _run_mutmut(mutmut, tree, env, jobs, timeout)
+    return collect_mutmut(mutmut, tree, env, log, t)
+
+
+def _run_mutmut(mutmut, tree, env, jobs, timeout) -> str:
     try:
         run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
                              capture_output=True, text=True, timeout=timeout)
@@ -195,6 +203,10 @@ def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None)
             raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
     except subprocess.TimeoutExpired as e:
         log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
+    return log
+
+
+def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
     res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
                          capture_output=True, text=True)
     counts, survivors = {}, []
@@ -205,7 +217,7 @@ def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None)
         name, module, status = m.group(1), m.group(2), m.group(3).strip()
         counts.setdefault(module, {}).setdefault(status, 0)
         counts[module][status] += 1
-        if status != "killed":
+        if status not in ("killed", "not checked", "timeout"):
             survivors.append((name, status, mutant_diff(tree, name)))
     return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
 
@@ -255,9 +267,12 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         killed = sum(r.status in ("killed", "timeout") for r in planted)
         stillborn = sum(r.status == "stillborn" for r in planted)
         live = len(planted) - stillborn
+        equiv = sum(r.status == "survived" and r.mutant.id in EQUIVALENT for r in planted)
         L += ["## Planted mutants (mutation/planted.py)", "",
-              f"**{killed} of {live} killed ({100 * killed / max(live, 1):.0f}%)**"
-              + (f", {stillborn} did not build" if stillborn else "") + ". Each is an exact snippet "
+              f"**{killed} of {live} killed ({100 * killed / max(live, 1):.0f}%)**; {equiv} of the survivors "
+              f"argued equivalent below, so {killed} of the {live - equiv} non-equivalent mutants are killed"
+              + (f"; {stillborn} did not build" if stillborn else "") + ". A timeout counts as killed (the "
+              "mutant made the FMU crawl). Each is an exact snippet "
               "replaced in one file; C mutants rebuild the FMU; the test subset runs with `-x`.", "",
               "| id | file | planted bug | origin | result | first failing test | s |", "|---|---|---|---|---|---|---|"]
         for r in planted:
@@ -271,13 +286,17 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         for c in mm.counts.values():
             for k, v in c.items():
                 tot[k] = tot.get(k, 0) + v
-        n = sum(tot.values())
+        n_all = sum(tot.values())
+        n = n_all - tot.get("not checked", 0)
         killed = tot.get("killed", 0) + tot.get("timeout", 0)
         eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
         L += ["## mutmut on the core Python modules", "",
               f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in MUTMUT_MODULES)}, tests "
               f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
-              f"**{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed, "
+              f"{n_all} mutants, {n} checked before the run's time limit"
+              + (f" ({n_all - n} not checked: the kill rate below is of the checked ones)" if n < n_all else "")
+              + f". **{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed "
+              "(survived, or no selected test reaches the function), "
               f"{len(eq)} of them argued equivalent below; kill rate counting equivalent ones as killed: "
               f"{100 * (killed + len(eq)) / max(n, 1):.1f}%.", "",
               "| module | " + " | ".join(sorted(tot)) + " |", "|---|" + "---|" * len(tot)]
@@ -310,6 +329,7 @@ def main(argv=None) -> int:
     ap.add_argument("--mutmut-timeout", type=float, default=3600, help="seconds for the whole mutmut run")
     ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
     ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
+    ap.add_argument("--mutmut-collect", type=Path, help="only report the verdicts of the mutmut run kept in this folder")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
     args = ap.parse_args(argv)
     t = time.perf_counter()
@@ -330,7 +350,9 @@ def main(argv=None) -> int:
     mm = None
     if not args.skip_mutmut:
         print("mutmut ...", flush=True)
-        if args.mutmut_resume:
+        if args.mutmut_collect:
+            mm = resume_mutmut(args.mutmut_collect, args.jobs, 0)
+        elif args.mutmut_resume:
             mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
         else:
             mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout, args.mutmut_keep)
