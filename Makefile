@@ -7,7 +7,7 @@ FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
 PAYLOAD := build/TowedPayload.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py fmu_build/documentation.py
 
-.PHONY: help venv fmu cross-check test reproduce reproduce-quick design check-modelica fmu-omc bench dist dist-check clean
+.PHONY: help venv fmu cross-check test reproduce reproduce-quick design check-modelica fmu-omc bench dist dist-check mutation clean
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -21,6 +21,7 @@ help:
 	@echo "make dist             sdist and wheel (FMU inside) into dist/"
 	@echo "make dist-check       install the wheel with all dependencies into a fresh venv and run it elsewhere"
 	@echo "make cross-check      FMI cross-check layout of the FMUs in build/cross-check/, validated (results/cross-check.md)"
+	@echo "make mutation         mutation campaign (planted C/Python bugs + mutmut) into results/mutation.md"
 
 $(VENV)/.installed: pyproject.toml
 	@# ecospy (a co-simulation master of the tests) links against Debian's libtbb12
@@ -81,6 +82,12 @@ dist-check: dist
 	rm -rf build/dist-check && $(PYTHON) -m venv build/dist-check/venv
 	build/dist-check/venv/bin/pip install --quiet dist/*.whl
 	cd build/dist-check && venv/bin/vibrodrive steady --k 0.25 --phi 0 0 3.1 --json
+$(VENV)/.mutation: $(VENV)/.installed
+	$(PY) -m pip install --quiet -e '.[test,mutation]'
+	touch $@
+
+mutation: $(FMU) $(VENV)/.mutation
+	$(PY) mutation/run.py --jobs 2 --out results/mutation.md
 
 clean:
 	rm -rf build dist

@@ -14,6 +14,7 @@ Two parts, both on temporary copies of the project (the work tree is never touch
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import re
 import shutil
@@ -32,10 +33,14 @@ from equivalent import EQUIVALENT  # noqa: E402
 
 FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
 MUTMUT_MODULES = ["parameters", "averaging", "analysis", "simulation"]
+# fast in-process tests only: mutmut runs the tests covering each mutated function, and the
+# scipy-reference, RK4, CLI and subprocess tests would cost minutes per surviving mutant
+# without seeing the mutated code (subprocesses import the unmutated package)
 MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/test_negative_cases.py",
                 "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
-                "-k", "not rk4 and not cli and not rebuilt and not chain_length and not model_exchange "
-                      "and not validate and not schema and not misuse and not simultaneous_switches_are_counted"]
+                "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
+                      "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
+                      "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")
 
@@ -79,6 +84,10 @@ def first_failure(output: str) -> str:
     return "?"
 
 
+SMOKE_TESTS = ["tests/test_independent_references.py", "-k", "closed_form_default or grazing"]
+SMOKE_TIMEOUT = 120.0  # the unmutated smoke run takes about 5 s
+
+
 @dataclass
 class PlantedResult:
     mutant: Mutant
@@ -100,11 +109,18 @@ def run_planted(m: Mutant, timeout: float) -> PlantedResult:
             if b.returncode != 0:
                 return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
                                      time.perf_counter() - t)
-        try:
-            r = subprocess.run(pytest_cmd(m.tests), cwd=tree, env=env, capture_output=True, text=True,
-                               timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return PlantedResult(m, "timeout", f"tests ran over {timeout:.0f} s", time.perf_counter() - t)
+        # a mutant that makes the FMU crawl (tiny steps, endless events) is caught by a
+        # short smoke run first, instead of by the long timeout of the whole subset
+        stages = [(SMOKE_TESTS, SMOKE_TIMEOUT)] if m.is_c else []
+        for tests, limit in stages + [(m.tests, timeout)]:
+            try:
+                r = subprocess.run(pytest_cmd(tests), cwd=tree, env=env, capture_output=True, text=True,
+                                   timeout=limit)
+            except subprocess.TimeoutExpired:
+                return PlantedResult(m, "timeout", f"{' '.join(tests)[:60]}... ran over {limit:.0f} s",
+                                     time.perf_counter() - t)
+            if r.returncode != 0:
+                break
         status = "survived" if r.returncode == 0 else "killed"
         detail = first_failure(r.stdout) if status == "killed" else r.stdout.strip().splitlines()[-1]
         return PlantedResult(m, status, detail, time.perf_counter() - t)
@@ -143,11 +159,15 @@ class MutmutResult:
     log_tail: str
 
 
-def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
+def run_mutmut(jobs: int, modules, timeout: float, keep: Path | None = None) -> MutmutResult:
+    """mutmut in a fresh temporary copy (kept at `keep` if given, so an interrupted run can
+    be resumed with --mutmut-resume)."""
     t = time.perf_counter()
-    mutmut = Path(sys.executable).parent / "mutmut"
     with tempfile.TemporaryDirectory(prefix="mutmut-") as tmp:
-        tree = Path(tmp)
+        tree = Path(keep) if keep else Path(tmp)
+        if keep and tree.exists():
+            shutil.rmtree(tree)
+        tree.mkdir(parents=True, exist_ok=True)
         shutil.copytree(ROOT / "pytools" / "vibrodrive", tree / "src" / "vibrodrive", ignore=IGNORE)
         shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
         (tree / "build").mkdir()
@@ -157,30 +177,78 @@ def run_mutmut(jobs: int, modules, timeout: float) -> MutmutResult:
         q = lambda xs: ", ".join(f'"{x}"' for x in xs)  # noqa: E731
         (tree / "pyproject.toml").write_text(MUTMUT_PYPROJECT.format(
             modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(MUTMUT_TESTS)))
-        env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
-        env.pop("PYTHONPATH", None)
-        try:
-            run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
-                                 capture_output=True, text=True, timeout=timeout)
-            log = run.stdout + run.stderr
-        except subprocess.TimeoutExpired as e:
-            log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
-        res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
-                             capture_output=True, text=True)
-        counts, survivors = {}, []
-        for line in res.stdout.splitlines():
-            m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
-            if not m:
-                continue
-            name, module, status = m.group(1), m.group(2), m.group(3).strip()
-            counts.setdefault(module, {}).setdefault(status, 0)
-            counts[module][status] += 1
-            if status != "killed":
-                diff = subprocess.run([str(mutmut), "show", name], cwd=tree, env=env,
-                                      capture_output=True, text=True).stdout
-                survivors.append((name, status, diff))
-        tail = "\n".join(x for x in log.replace("\r", "\n").splitlines() if x.strip() and "⠋" not in x)[-1500:]
-        return MutmutResult(counts, survivors, time.perf_counter() - t, tail)
+        return resume_mutmut(tree, jobs, timeout, t)
+
+
+def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None) -> MutmutResult:
+    """Run (or continue: mutmut keeps every verdict in mutants/) mutmut in `tree`, then
+    collect its verdicts."""
+    t = time.perf_counter() if t is None else t
+    mutmut = Path(sys.executable).parent / "mutmut"
+    env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
+    env.pop("PYTHONPATH", None)
+    if timeout <= 0:  # collect only
+        log = "(verdicts collected from an earlier run, see the campaign notes)"
+    else:
+        log = _run_mutmut(mutmut, tree, env, jobs, timeout)
+    return collect_mutmut(mutmut, tree, env, log, t)
+
+
+def _run_mutmut(mutmut, tree, env, jobs, timeout) -> str:
+    try:
+        run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
+                             capture_output=True, text=True, timeout=timeout)
+        log = run.stdout + run.stderr
+        if run.returncode != 0:
+            raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
+    except subprocess.TimeoutExpired as e:
+        log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
+    return log
+
+
+def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
+    res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
+                         capture_output=True, text=True)
+    counts, survivors = {}, []
+    for line in res.stdout.splitlines():
+        m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
+        if not m:
+            continue
+        name, module, status = m.group(1), m.group(2), m.group(3).strip()
+        counts.setdefault(module, {}).setdefault(status, 0)
+        counts[module][status] += 1
+        if status not in ("killed", "not checked", "timeout"):
+            survivors.append((name, status, mutant_diff(tree, name)))
+    return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+
+
+def _clean(log: str) -> str:
+    """mutmut's output without its spinner frames."""
+    lines = log.replace("\r", "\n").splitlines()
+    return "\n".join(x for x in lines if x.strip() and not any(c in x for c in "⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏"))
+
+
+@functools.lru_cache(maxsize=None)
+def _mutated_module(path: Path):
+    import ast
+    text = path.read_text()
+    lines = text.splitlines()
+    # body of every function (its def line dropped: the names differ), by name
+    return text, {n.name: lines[n.lineno:n.end_lineno] for n in ast.walk(ast.parse(text))
+                  if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+
+
+def mutant_diff(tree: Path, name: str) -> str:
+    """Diff of one mutmut mutant against the original function, read from the mutated
+    module mutmut writes (mutants/src/...), as `mutmut show` does but without a process
+    per mutant."""
+    import difflib
+    _, module, func = name.split(".", 2)
+    text, defs = _mutated_module(tree / "mutants" / "src" / "vibrodrive" / f"{module}.py")
+    base = func.rsplit("__mutmut_", 1)[0]
+    if func not in defs or base + "__mutmut_orig" not in defs:
+        return ""
+    return "\n".join(difflib.unified_diff(defs[base + "__mutmut_orig"], defs[func], lineterm="", n=0))
 
 
 def changed_lines(diff: str) -> tuple[str, str]:
@@ -199,9 +267,12 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         killed = sum(r.status in ("killed", "timeout") for r in planted)
         stillborn = sum(r.status == "stillborn" for r in planted)
         live = len(planted) - stillborn
+        equiv = sum(r.status == "survived" and r.mutant.id in EQUIVALENT for r in planted)
         L += ["## Planted mutants (mutation/planted.py)", "",
-              f"**{killed} of {live} killed ({100 * killed / max(live, 1):.0f}%)**"
-              + (f", {stillborn} did not build" if stillborn else "") + ". Each is an exact snippet "
+              f"**{killed} of {live} killed ({100 * killed / max(live, 1):.0f}%)**; {equiv} of the survivors "
+              f"argued equivalent below, so {killed} of the {live - equiv} non-equivalent mutants are killed"
+              + (f"; {stillborn} did not build" if stillborn else "") + ". A timeout counts as killed (the "
+              "mutant made the FMU crawl). Each is an exact snippet "
               "replaced in one file; C mutants rebuild the FMU; the test subset runs with `-x`.", "",
               "| id | file | planted bug | origin | result | first failing test | s |", "|---|---|---|---|---|---|---|"]
         for r in planted:
@@ -215,13 +286,17 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         for c in mm.counts.values():
             for k, v in c.items():
                 tot[k] = tot.get(k, 0) + v
-        n = sum(tot.values())
+        n_all = sum(tot.values())
+        n = n_all - tot.get("not checked", 0)
         killed = tot.get("killed", 0) + tot.get("timeout", 0)
         eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
         L += ["## mutmut on the core Python modules", "",
               f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in MUTMUT_MODULES)}, tests "
               f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
-              f"**{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed, "
+              f"{n_all} mutants, {n} checked before the run's time limit"
+              + (f" ({n_all - n} not checked: the kill rate below is of the checked ones)" if n < n_all else "")
+              + f". **{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed "
+              "(survived, or no selected test reaches the function), "
               f"{len(eq)} of them argued equivalent below; kill rate counting equivalent ones as killed: "
               f"{100 * (killed + len(eq)) / max(n, 1):.1f}%.", "",
               "| module | " + " | ".join(sorted(tot)) + " |", "|---|" + "---|" * len(tot)]
@@ -251,7 +326,10 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-planted", action="store_true")
     ap.add_argument("--skip-mutmut", action="store_true")
     ap.add_argument("--timeout", type=float, default=600, help="seconds per planted mutant's tests")
-    ap.add_argument("--mutmut-timeout", type=float, default=1500, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-timeout", type=float, default=3600, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
+    ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
+    ap.add_argument("--mutmut-collect", type=Path, help="only report the verdicts of the mutmut run kept in this folder")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
     args = ap.parse_args(argv)
     t = time.perf_counter()
@@ -272,7 +350,12 @@ def main(argv=None) -> int:
     mm = None
     if not args.skip_mutmut:
         print("mutmut ...", flush=True)
-        mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout)
+        if args.mutmut_collect:
+            mm = resume_mutmut(args.mutmut_collect, args.jobs, 0)
+        elif args.mutmut_resume:
+            mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
+        else:
+            mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout, args.mutmut_keep)
         print({k: v for k, v in mm.counts.items()}, flush=True)
     write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
     print(f"-> {args.out}")
