@@ -24,7 +24,7 @@ def test_phase_relation_boundaries_are_inclusive():
 
 def test_eta_correlation_degenerate_and_exact():
     flat = pd.DataFrame({"eta[1]": [1.0, 1.0, 1.0], "eta[2]": [0.0, 1.0, 2.0]})
-    assert eta_correlation(flat) == 0.0                           # no variance: no correlation
+    assert math.isnan(eta_correlation(flat))                      # no variance: correlation undefined
     t = np.linspace(0, 10, 101)
     anti = pd.DataFrame({"eta[1]": np.sin(t), "eta[2]": -2 * np.sin(t) + 3})
     assert eta_correlation(anti) == pytest.approx(-1.0, abs=1e-12)
@@ -90,7 +90,8 @@ def test_steady_state_to_dict(fmu):
     d = s.to_dict()
     assert d == {"V": s.V, "stuck_fraction": list(s.stuck_fraction), "switches": s.switches,
                  "switches_per_module": list(s.switches_per_module), "converged": s.converged,
-                 "V_halves": list(s.V_halves), "t0": s.t0, "t1": s.t1}
+                 "V_halves": list(s.V_halves), "t0": s.t0, "t1": s.t1, "V_early": s.V_early,
+                 "method": "settling", "message": ""}
     assert all(type(x) is int for x in d["switches_per_module"]) and type(d["switches"]) is int
     assert type(d["converged"]) is bool and all(type(x) is float for x in d["stuck_fraction"])
     dim = steady_state(Dimensional(f_plus=0.3, phi0=(0.0, 0.0, 3.0)), t_settle=100.0, periods=4, fmu=fmu)

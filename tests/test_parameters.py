@@ -54,8 +54,10 @@ def test_dimensionless_fields(name, positive):
 
 @pytest.mark.parametrize("cls,name", [(Dimensional, "phi0"), (Dimensionless, "phi")])
 def test_phases(cls, name):
-    assert message(cls, **{name: (0.0, 1.0)}) == f"{name} must be 3 phases, got 2"
-    assert message(cls, **{name: 3.0}) == f"{name} must be 3 phases, got 3.0"
+    # one phase per module, any chain length (the FMU's N decides, issue 7)
+    assert getattr(cls(**{name: (0.0, 1.0)}), name) == (0.0, 1.0)
+    assert message(cls, **{name: ()}) == f"{name} must have one phase per module, got none"
+    assert message(cls, **{name: 3.0}) == f"{name} must be a sequence of phases (one per module), got 3.0"
     assert message(cls, **{name: (0.0, math.nan, 1.0)}) == f"{name}[2] must be finite, got nan"
     assert message(cls, **{name: (math.inf, 0.0, 1.0)}) == f"{name}[1] must be finite, got inf"
     assert message(cls, **{name: (0.0, 1.0, "a")}) == f"{name}[3] must be a number, got 'a'"
