@@ -1,6 +1,8 @@
 /* FMU state get/set/serialize; see fmustate.h. */
 #include "fmustate.h"
 
+#include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,6 +59,40 @@ bool fmustate_serialize(const Core *core, unsigned char *buf, size_t len, char *
     return true;
 }
 
+/* A payload with the right header can still be corrupted: a bool that is not
+ * 0 or 1 is undefined behaviour once read, and a mode, dense-output count or
+ * non-finite time would make the solver index out of range or run forever
+ * (found by the API fuzzer).  The bools are checked as bytes, before the
+ * payload becomes a Core; the rest on a copy. */
+static bool payload_valid(const unsigned char *p) {
+    static const size_t flags[] = {
+        offsetof(Core, initialized),
+        offsetof(Core, model) + offsetof(Model, p) + offsetof(Parameters, tolerance_set),
+        offsetof(Core, model) + offsetof(Model, inputs_changed),
+        offsetof(Core, model) + offsetof(Model, absolute_phase),
+        offsetof(Core, model) + offsetof(Model, inputs_zero),
+        offsetof(Core, solver) + offsetof(Solver, k1_valid),
+        offsetof(Core, solver) + offsetof(Solver, dense_valid),
+        offsetof(Core, solver) + offsetof(Solver, event_pending),
+    };
+    for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++)
+        if (p[flags[k]] > 1) return false;
+    Core c;
+    memcpy(&c, p, sizeof c);
+    const Model *m = &c.model;
+    const Solver *s = &c.solver;
+    char unused[8];
+    if (!model_check_parameters(&m->p, unused, sizeof unused) && c.initialized) return false;
+    if (!isfinite(m->time) || !isfinite(m->t_base) || !isfinite(c.start_time) || !isfinite(s->t)) return false;
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(m->y[i]) || !isfinite(s->y[i])) return false;
+    for (int i = 0; i < N_MODULES; i++)
+        if (m->mode[i] < MODE_BACKWARD || m->mode[i] > MODE_FORWARD || m->switches[i] < 0) return false;
+    if (s->n_dense < 0 || s->n_dense > N_STATES || s->events_at_instant < 0) return false;
+    if (s->dense_valid && !(s->h_dense > 0)) return false;
+    return true;
+}
+
 bool fmustate_deserialize(Core *core, const unsigned char *buf, size_t len, char *msg, size_t msglen) {
     if (len < HEADER_SIZE || memcmp(buf, serial_magic, 8) != 0) {
         snprintf(msg, msglen, "not a serialized VibroDrive FMU state (%zu bytes, no VibroDrive header)", len);
@@ -84,6 +120,10 @@ bool fmustate_deserialize(Core *core, const unsigned char *buf, size_t len, char
     if (size != sizeof(Core) || len != HEADER_SIZE + (size_t)size) {
         snprintf(msg, msglen, "serialized state has %zu bytes with a payload of %u, expected %zu", len, size,
                  fmustate_serialized_size());
+        return false;
+    }
+    if (!payload_valid(buf + HEADER_SIZE)) {
+        snprintf(msg, msglen, "serialized state is corrupted (a flag, mode, count or value out of range)");
         return false;
     }
     memcpy(core, buf + HEADER_SIZE, sizeof(Core));

@@ -296,6 +296,13 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
     if (model->inputs_changed) restart(s, model);
     s->h_max = max_step(model, t_end);
     *stopped = false;
+    /* Steps below 1e-14 |t| fail (see step()); a t_end where even the largest
+     * step is that small would only be reached after ~1e14 steps: refuse it now
+     * rather than hang the importer (found by the API fuzzer: doStep(1e308)). */
+    if (!(s->h_max >= 1e-14 * fmax(1.0, fabs(t_end)))) {
+        snprintf(msg, len, "t = %.17g is beyond the time the solver resolves (largest step %g)", t_end, s->h_max);
+        return false;
+    }
     for (;;) {
         if (s->t > t_end) break;
         if (s->event_pending) {
