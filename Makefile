@@ -6,7 +6,7 @@ FMU := build/VibroDrive_ThreeModuleSystem.fmu
 FMU3 := build/VibroDrive_ThreeModuleSystem-fmi3.fmu
 FMU_SOURCES := $(wildcard fmu_build/src/*.c fmu_build/src/*.h) fmu_build/build.py fmu_build/model_description.py
 
-.PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean
+.PHONY: help venv fmu cross-check test reproduce reproduce-quick check-modelica fmu-omc bench dist dist-check clean fuzz sanitizers
 
 help:
 	@echo "make test             set up .venv, build the FMU, run the test suite"
@@ -18,12 +18,14 @@ help:
 	@echo "make bench            speed benchmarks into results/bench.md"
 	@echo "make dist             sdist and wheel (FMU inside) into dist/"
 	@echo "make dist-check       install the wheel with all dependencies into a fresh venv and run it elsewhere"
+	@echo "make fuzz             API fuzzing under ASan/UBSan (10^4 sequences), valgrind, long runs: results/robustness.md"
 	@echo "make cross-check      FMI cross-check layout of the FMUs in build/cross-check/, validated (results/cross-check.md)"
 
 $(VENV)/.installed: pyproject.toml
 	@# ecospy (a co-simulation master of the tests) links against Debian's libtbb12
 	@ldconfig -p | grep -q 'libtbb\.so\.12' || { echo "installing libtbb12 (needed by ecospy)"; \
 	  apt-get install -y -qq libtbb12 >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libtbb12; }; }
+	@$(MAKE) --no-print-directory sanitizers
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
@@ -39,6 +41,18 @@ $(FMU3): $(FMU)
 	@test -f $@ || $(PY) fmu_build/build.py --out $(FMU)
 
 fmu: $(FMU) $(FMU3)
+
+# the fuzz harness (tests/test_robustness.py, make fuzz) links gcc's ASan and UBSan
+# runtimes (Debian: libasan8, libubsan1, normally pulled in by gcc-12) and uses valgrind
+sanitizers:
+	@echo 'int main(void){return 0;}' | gcc -x c -fsanitize=address,undefined -o /tmp/vibrodrive-san-check - 2>/dev/null \
+	  && /tmp/vibrodrive-san-check || { echo "installing libasan8 libubsan1 (needed by the fuzz harness)"; \
+	  apt-get install -y -qq libasan8 libubsan1 >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq libasan8 libubsan1; }; }
+	@command -v valgrind >/dev/null || { echo "installing valgrind"; apt-get install -y -qq valgrind >/dev/null 2>&1 \
+	  || { apt-get update -qq && apt-get install -y -qq valgrind; }; }
+
+fuzz: $(FMU)
+	$(PY) fmu_build/fuzz.py --sequences 10000 --out results/robustness.md
 
 test: $(FMU) $(FMU3)
 	$(PY) -m pytest -q

@@ -35,6 +35,15 @@ def fmi_headers() -> Path:
     return Path(fmpy.__file__).parent / "c-code"
 
 
+def build_long_cs(out: Path, defines: list[str] = (), cc: str = "gcc") -> Path:
+    """long_cs alone, e.g. with -DMAX_EVENTS_PER_PERIOD=... for the guard's test."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    subprocess.run([cc, "-std=c99", "-g", "-O2", "-Wall", "-Wextra", "-Werror", *defines, f"-I{fmi_headers()}",
+                    f"-I{SRC}", *(str(SRC / f) for f in MODEL_SOURCES), str(SRC / "fmi2.c"),
+                    str(FUZZ / "long_cs.c"), "-lm", "-o", str(out)], check=True)
+    return out
+
+
 def build(cc: str = "gcc") -> dict[str, Path]:
     """fuzz_api (sanitized, both API layers) and long_cs (plain -O2, for valgrind)."""
     BUILD.mkdir(parents=True, exist_ok=True)
@@ -93,7 +102,9 @@ def long_cs(exe: Path, t_end: float, step: float, every: int, params: dict[int, 
     rss = [(float(t), int(pages)) for t, pages in re.findall(r"^rss (\S+) (\S+)$", p.stdout, re.M)]
     final = re.search(r"^final (.*)$", p.stdout, re.M)
     values = [float(x) for x in final.group(1).split()] if final else []
-    out = {"returncode": p.returncode, "seconds": seconds, "rss": rss, "final": values, "stderr": p.stderr}
+    sw = re.search(r"^switches (.*)$", p.stdout, re.M)
+    out = {"returncode": p.returncode, "seconds": seconds, "rss": rss, "final": values, "stderr": p.stderr,
+           "switches": sw.group(1) if sw else ""}
     if valgrind:
         m = re.search(r"ERROR SUMMARY: (\d+) errors", p.stderr)
         d = re.search(r"definitely lost: ([\d,]+) bytes", p.stderr)

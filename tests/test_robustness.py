@@ -80,3 +80,43 @@ def test_short_cs_run_under_valgrind(harness):
     assert v["returncode"] == 0, v["stderr"][-2000:]
     assert v["valgrind_errors"] == 0 and v["definitely_lost"] == 0
     assert len(v["final"]) == 3 + 6 and np.all(np.isfinite(v["final"]))
+
+
+def test_event_rate_guard_names_module_and_time(tmp_path):
+    """With the limit lowered to 5 events per fastest period, the stick-slip gait
+    trips it: an error naming the module and the time, at once, not a hang."""
+    exe = fuzz.build_long_cs(tmp_path / "long_cs_guard", ["-DMAX_EVENTS_PER_PERIOD=5"])
+    t0 = time.perf_counter()
+    r = fuzz.long_cs(exe, 100.0, 1.0, 0, {1003: 3.0, 6: 0.3}, timeout=60)
+    assert r["returncode"] != 0
+    assert "more than 5 events in one period" in r["stderr"]
+    assert "of module" in r["stderr"] and "before t = " in r["stderr"]
+    assert time.perf_counter() - t0 < 30
+
+
+def test_stick_slip_stays_below_the_event_rate_guard(harness):
+    """The default limit leaves the gaits alone (k = 0.75, phases 0, 0, 3 and a stiff spring)."""
+    for params in ({1003: 3.0, 6: 0.3}, {1003: 3.0, 3: 1e6, 4: 0.0359}):
+        r = fuzz.long_cs(harness["long_cs"], 50.0, 1.0, 0, params, timeout=60)
+        assert r["returncode"] == 0, r["stderr"]
+        assert all(int(n) > 50 for n in r["switches"].split())
+
+
+def test_long_run_is_finite_memory_flat_and_steady(harness):
+    """t = 1e4 (a short version of make fuzz's 1e5): finite, V_s over [1e3, 1e4] as over
+    [1e3, 2e3], RSS flat."""
+    X = {t: fuzz.long_cs(harness["long_cs"], t, 1.0, 0, {1003: 3.0}, timeout=60)["final"][1] for t in (1e3, 2e3)}
+    long = fuzz.long_cs(harness["long_cs"], 1e4, 1.0, 500, {1003: 3.0}, timeout=120)
+    assert long["returncode"] == 0 and np.all(np.isfinite(long["final"]))
+    v_short, v_long = (X[2e3] - X[1e3]) / 1e3, (long["final"][1] - X[1e3]) / 9e3
+    assert v_long == pytest.approx(v_short, rel=1e-4)
+    pages = [p for _, p in long["rss"]]
+    assert pages[-1] - pages[1] <= 16  # 64 KiB over 20 state round trips and 1e4 steps
+
+
+@pytest.mark.parametrize("h, t_end", [(1e-6, 0.01), (1e-3, 5.0), (1e4, 1e4)])
+def test_communication_steps_do_not_change_the_trajectory(harness, h, t_end):
+    ref = fuzz.long_cs(harness["long_cs"], t_end, t_end, 0, {1003: 3.0}, timeout=60)
+    r = fuzz.long_cs(harness["long_cs"], t_end, h, 0, {1003: 3.0}, timeout=120)
+    assert r["returncode"] == 0 and ref["returncode"] == 0
+    assert r["final"][1] == pytest.approx(ref["final"][1], rel=1e-9, abs=1e-12)

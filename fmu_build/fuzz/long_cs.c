@@ -6,7 +6,8 @@
  * /proc/self/statm.  Parameters are given as VR=VALUE pairs.
  *
  * Usage: long_cs T_END STEP EVERY [VR=VALUE ...]
- * Prints "rss t pages", then "final t X V_s x1 v1 ..." (V_s = X(T)/T, X(0) = 0). */
+ * Prints "rss t pages", then "final t X V_s x1 v1 ..." (V_s = X(T)/T, X(0) = 0) and
+ * "switches n1 n2 ..." (mode switches of each module). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -79,6 +80,12 @@ int main(int argc, char **argv) {
     if (fmi2GetReal(c, vrs, 1 + 2 * N_MODULES, out) != fmi2OK) return 1;
     printf("final %.17g %.17g %.17g", t, out[0], out[0] / t);
     for (int i = 0; i < 2 * N_MODULES; i++) printf(" %.17g", out[1 + i]);
+    printf("\n");
+    fmi2Integer sw[N_MODULES];
+    for (int i = 0; i < N_MODULES; i++) vrs[i] = VR_MODULE_STRIDE * (i + 1) + MF_switches;
+    if (fmi2GetInteger(c, vrs, N_MODULES, sw) != fmi2OK) return 1;
+    printf("switches");
+    for (int i = 0; i < N_MODULES; i++) printf(" %d", (int)sw[i]);
     printf("\n");
     fmi2Terminate(c);
     fmi2FreeInstance(c);

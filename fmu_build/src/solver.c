@@ -22,6 +22,13 @@ __asm__(".symver pow,pow@GLIBC_2.2.5");
 
 #define TWO_PI 6.283185307179586476925286766559
 #define MAX_EVENTS_AT_INSTANT 1000
+/* Events accumulating at distinct times (Zeno, chattering at a friction limit)
+ * would pass the per-instant bound and make doStep crawl.  The window is the
+ * fastest period of the model (drive or spring, 8 h_max): real stick-slip has a
+ * handful of switches per module in it.  Overridable for the guard's test. */
+#ifndef MAX_EVENTS_PER_PERIOD
+#define MAX_EVENTS_PER_PERIOD 2000
+#endif
 #define ROOT_MAX_ITER 200
 
 static const double
@@ -63,6 +70,7 @@ void solver_start(Solver *s, Model *model, double t0) {
     s->h_max = max_step(model, t0);
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
+    s->window_t0 = t0;
 }
 
 /* New inputs at the communication point model->time: the trajectory the
@@ -179,6 +187,23 @@ static bool handle_event(Solver *s, Model *model, double base, double tau, char 
         s->events_at_instant = 1;
     }
     s->last_event_t = s->t;
+    /* at most 2 MAX_EVENTS_PER_PERIOD in any fastest period (fixed windows) */
+    double period = 8.0 * s->h_max;
+    if (!(s->t - s->window_t0 <= period)) {
+        s->window_t0 = s->t;
+        s->window_events = 0;
+        memcpy(s->window_switches, model->switches, sizeof s->window_switches);
+    }
+    if (++s->window_events > MAX_EVENTS_PER_PERIOD) {
+        int worst = 0;
+        for (int i = 1; i < N_MODULES; i++)
+            if (model->switches[i] - s->window_switches[i] > model->switches[worst] - s->window_switches[worst])
+                worst = i;
+        snprintf(msg, len, "more than %d events in one period of the fastest oscillation (%g) before t = %.17g, most of them (%d) of module %d: "
+                 "the switches accumulate (chattering or Zeno)", MAX_EVENTS_PER_PERIOD, period, s->t,
+                 model->switches[worst] - s->window_switches[worst], worst + 1);
+        return false;
+    }
     return true;
 }
 

@@ -29,6 +29,11 @@ typedef struct {
     double event_tau;      /* t - t_prev of that crossing, as the root finder saw it */
     double last_event_t;
     int events_at_instant;
+    /* event-rate guard: events since window_t0, the start of the current window
+     * (one period of the fastest oscillation), and each module's switch count there */
+    double window_t0;
+    int window_events;
+    int window_switches[N_MODULES];
 
     long steps, rejected, events;
 } Solver;
