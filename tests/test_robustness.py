@@ -120,3 +120,48 @@ def test_communication_steps_do_not_change_the_trajectory(harness, h, t_end):
     r = fuzz.long_cs(harness["long_cs"], t_end, h, 0, {1003: 3.0}, timeout=120)
     assert r["returncode"] == 0 and ref["returncode"] == 0
     assert r["final"][1] == pytest.approx(ref["final"][1], rel=1e-9, abs=1e-12)
+
+
+# ── legal extremes against the scipy reference (issue 11, item 3) ─────────────────────
+# (parameters, measured max |dx| when written); tolerance 2e-6 is ~4x the largest
+EXTREMES = [
+    dict(k=1.5),                    # f+ > f-: k > 1
+    dict(k=1.0),                    # symmetric friction
+    dict(Omega=0.2, beta=200.0),    # spring stiff against the drive (Omega = omega sqrt(Mt/c))
+    dict(Omega=0.1, beta=800.0),
+    dict(beta=1e-9),                # drive barely there (m -> 0 or b -> 0): nobody moves
+]
+
+
+@pytest.mark.parametrize("kw", EXTREMES, ids=[",".join(f"{k}={v}" for k, v in e.items()) for e in EXTREMES])
+def test_legal_extremes_match_scipy_reference(fmu, kw):
+    from vibrodrive.fmu.simulation import simulate
+    from vibrodrive.parameters import Dimensionless
+    from vibrodrive.solvers.reference import simulate_reference
+    p = Dimensionless(phi=(0.0, 0.0, 3.0), **kw)
+    f = simulate(p, 60.0, dt=20.0, fmu=fmu)
+    x = f[[f"module[{i}].x" for i in (1, 2, 3)]].values[1:]
+    r = simulate_reference(p.eps, p.beta, p.Omega, p.k, p.phi, 60.0, t_eval=[20.0, 40.0, 60.0])
+    assert np.all(np.isfinite(x))
+    assert np.abs(x - r.x).max() < 2e-6
+
+
+@pytest.mark.parametrize("values", [{"m": 0.0}, {"b": 0.0}], ids=["m=0", "b=0"])
+def test_no_drive_nobody_moves(fmu, values):
+    """m = 0 or b = 0: no force, every module stays at rest (the scipy reference
+    is not used here: with beta = 0 exactly it does not return)."""
+    fmu.start({**values, "phi0[3]": 3.0})
+    fmu.advance(50.0)
+    out = fmu.get([f"module[{i}].{q}" for i in (1, 2, 3) for q in ("x", "v")] + ["W_friction"])
+    assert np.all(out == 0.0)
+
+
+def test_frictionless_chain_keeps_its_momentum(fmu):
+    """f+ = f- = 0, equal phases: each body keeps (M+m) v + m xi_dot, so
+    x(t) = m b (omega t cos(phi) - sin(omega t + phi) + sin(phi)) / (M+m)."""
+    fmu.start({"f_plus": 0.0, "f_minus": 0.0})
+    fmu.advance(100.0)
+    x = fmu.get([f"module[{i}].x" for i in (1, 2, 3)])
+    M, m, b, omega = 1.0, 0.3, 1.0, 11.0
+    expected = m * b * (omega * 100.0 - np.sin(omega * 100.0)) / (M + m)
+    assert x == pytest.approx([expected] * 3, rel=1e-8)
