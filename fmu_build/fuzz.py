@@ -136,7 +136,10 @@ def report(f: dict, valgrind_run: dict | None, soak: dict | None, extra: str = "
         f"FMI 3 ME {c.get('fmi3_me', 0)}, FMI 3 CS {c.get('fmi3_cs', 0)})",
         f"- API calls: {c.get('calls', 0)}; returned Error: {c.get('errors', 0)}; illegal calls checked to return "
         f"Error: {c.get('illegal_checked', 0)}; successful doSteps: {c.get('steps_ok', 0)}",
-        f"- non-finite values returned with status OK: {c.get('nonfinite_ok', 0)}",
+        f"- non-finite values returned with status OK: {c.get('nonfinite_ok', 0)} (not fixed: outputs such as",
+        "  der(W_actuator), R or P_friction overflow after a parameter or input near DBL_MAX, e.g. c = 1e308 in",
+        "  Model Exchange or delta_omega = 1e308; in co-simulation the next doStep then fails with a message,",
+        "  test `test_overflowing_input_fails_the_next_step_not_silently`; `FUZZ_VERBOSE=1` names each)",
         f"- CPU time: {f['seconds']:.1f} s",
         f"- findings in this run: {len(f['findings'])}",
     ]

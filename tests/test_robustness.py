@@ -165,3 +165,14 @@ def test_frictionless_chain_keeps_its_momentum(fmu):
     M, m, b, omega = 1.0, 0.3, 1.0, 11.0
     expected = m * b * (omega * 100.0 - np.sin(omega * 100.0)) / (M + m)
     assert x == pytest.approx([expected] * 3, rel=1e-8)
+
+
+@pytest.mark.parametrize("name", ["F_ext[1]", "delta_omega[2]"])
+def test_overflowing_input_fails_the_next_step_not_silently(fmu, name):
+    """An input of 1e308 is finite, so accepted; the step after it must fail with a
+    message, never go on with a non-finite state."""
+    fmu.start({})
+    fmu.advance(1.0)
+    fmu.set_inputs({name: 1e308})
+    with pytest.raises(FMUError, match="non-finite state|beyond the time the solver resolves"):
+        fmu.advance(2.0)

@@ -177,6 +177,15 @@ static int after(Sim *sim, int status) {
     return status;
 }
 
+/* A non-finite value read with status OK is counted (FUZZ_VERBOSE=1 names it). */
+static void nonfinite(unsigned vr, double value) {
+    if (isfinite(value)) return;
+    counts.nonfinite_ok++;
+    if (getenv("FUZZ_VERBOSE"))
+        fprintf(stderr, "non-finite %g from value reference %u (seed %llu sequence %ld call %ld)\n", value, vr,
+                cur_seed, cur_seq, cur_call);
+}
+
 /* ---- FMU state slots, shared by both versions ------------------------------ */
 
 #define SLOTS 3
@@ -273,7 +282,7 @@ static void call_fmi2(Sim *sim, fmi2Component c) {
         before("fmi2GetReal", sim, READ, B(S_INST));
         st = after(sim, fmi2GetReal(c, vr, n, r));
         if (st == fmi2OK)
-            for (size_t k = 0; k < n; k++) counts.nonfinite_ok += !isfinite(r[k]);
+            for (size_t k = 0; k < n; k++) nonfinite(vr[k], r[k]);
         break;
     case 6:
         before("fmi2GetInteger", sim, READ, B(S_INST));
@@ -514,7 +523,7 @@ static void call_fmi3(Sim *sim, fmi3Instance c) {
         before("fmi3GetFloat64", sim, READ, B(S_INST));
         st = after(sim, fmi3GetFloat64(c, vr, n, r, nv));
         if (st == fmi3OK)
-            for (size_t k = 0; k < nv; k++) counts.nonfinite_ok += !isfinite(r[k]);
+            for (size_t k = 0; k < nv; k++) nonfinite(k < n ? vr[k] : 0, r[k]);
         break;
     case 6:
         before("fmi3GetInt32", sim, READ, B(S_INST));
