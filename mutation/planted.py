@@ -13,10 +13,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 MODEL, SOLVER = "fmu_build/src/model.c", "fmu_build/src/solver.c"
+RULES, RK4 = "pytools/vibrodrive/rules.py", "pytools/vibrodrive/paper/fang_xu_2012/rk4.py"
 
 # tests a C mutant is run against, cheapest and most discriminating first
 C_TESTS = ["tests/test_independent_references.py", "tests/test_negative_cases.py", "tests/test_interface.py",
-           "tests/test_fmu.py", "tests/test_analysis.py", "tests/test_driver.py",
+           "tests/test_fmu.py", "tests/test_analysis.py", "tests/test_driver.py", "tests/test_fmu_state.py",
            "-k", "not rk4 and not cli and not rebuilt and not chain_length"]
 
 
@@ -50,14 +51,14 @@ MUTANTS = [
            "                y[IV(i)] = 0.0;",
            "/* mutant: the slide restarts with the overshoot velocity */",
            "no v reset when a module restarts its slide from rest", source="issue 12"),
-    Mutant("C04-hmax-half-period", SOLVER, "s->h_max = TWO_PI / w / 8.0;", "s->h_max = TWO_PI / w / 2.0;",
+    Mutant("C04-hmax-half-period", SOLVER, "return TWO_PI / w / 8.0;", "return TWO_PI / w / 2.0;",
            "h_max = T/2 instead of T/8", source="issue 12"),
-    Mutant("P05-converge-atol-100x", "pytools/vibrodrive/simulation.py",
-           "converge_atol: float = 1e-5, fmu: FMUDriver | None = None) -> SteadyState:",
-           "converge_atol: float = 1e-3, fmu: FMUDriver | None = None) -> SteadyState:",
+    Mutant("P05-converge-atol-100x", RULES,
+           "CONVERGE_RTOL, CONVERGE_ATOL = 1e-3, 1e-5", "CONVERGE_RTOL, CONVERGE_ATOL = 1e-3, 1e-3",
            "steady_state's convergence atol 100x looser", source="issue 12",
-           tests=["tests/test_negative_cases.py"]),
-    Mutant("P06-rk4-stiffness", "pytools/vibrodrive/rk4.py", "[1.0, -2.0, 1.0],", "[1.0, -1.0, 1.0],",
+           tests=["tests/test_negative_cases.py", "tests/test_rules.py"]),
+    Mutant("P06-rk4-stiffness", RK4, "        K[i, i + 1] = K[i + 1, i] = 1.0\n    return K",
+           "        K[i, i + 1] = K[i + 1, i] = 1.0\n    K[n // 2, n // 2] += 1.0  # mutant: middle -2 -> -1\n    return K",
            "one stiffness entry of the paper's RK4 changed", source="issue 12",
            tests=["tests/test_independent_references.py", "-k", "rk4"]),
     Mutant("C07-backward-friction-F-plus", MODEL,
@@ -71,10 +72,10 @@ MUTANTS = [
            "if (i > 0) f += p->c * (y[IX(i)] - y[IX(i - 1)]);", "left spring pushes the wrong way"),
     Mutant("C10-sign-backward-indicator", MODEL, "z[2 * i + 1] = F[i] + Fm;", "z[2 * i + 1] = F[i] - Fm;",
            "stuck module leaves backward at F = +F- instead of -F-"),
-    Mutant("C11-sign-rate-drive", MODEL, "double dF = drive_rate * co[i];", "double dF = -drive_rate * co[i];",
+    Mutant("C11-sign-rate-drive", MODEL, "double dF = drive_rate * d.co[i];", "double dF = -drive_rate * d.co[i];",
            "rate of the drive force with the wrong sign (extremum search misled)"),
-    Mutant("C12-sign-cos-phase", MODEL, "co[i] = ca * model->cos_phase[i] - sa * model->sin_phase[i];",
-           "co[i] = ca * model->cos_phase[i] + sa * model->sin_phase[i];",
+    Mutant("C12-sign-cos-phase", MODEL, "d->co[i] = ca * model->cos_phase[i] - sa * model->sin_phase[i];",
+           "d->co[i] = ca * model->cos_phase[i] + sa * model->sin_phase[i];",
            "cos(omega tau + phase) with the wrong sign of the sin product (drive power, xi_dot)"),
     # ── neighbour bugs ──
     Mutant("C13-neighbour-eta", MODEL, "if (i + 1 < N_MODULES) out->eta[i] = y[IX(i + 1)] - y[IX(i)];",
@@ -100,15 +101,20 @@ MUTANTS = [
            "event located to 1e-6 of a step instead of 1e-15"),
     Mutant("C21-tol-v-eps-10000x", MODEL, "z[2 * i] = y[IV(i)] + p->v_eps;", "z[2 * i] = y[IV(i)] + 1e4 * p->v_eps;",
            "forward slide ends at v = -1e-6 instead of -v_eps"),
-    Mutant("C22-tol-rest-threshold", MODEL, "if (F < -model_F_minus(p)) return MODE_BACKWARD;",
-           "if (F < -model_F_plus(p)) return MODE_BACKWARD;",
+    Mutant("C22-tol-rest-threshold", MODEL, "if (F <= -model_F_minus(p)) return MODE_BACKWARD;",
+           "if (F <= -model_F_plus(p)) return MODE_BACKWARD;",
            "rest rule: backward threshold F+ instead of F-"),
     Mutant("C25-reset-keeps-parameters", "fmu_build/src/fmi2.c",
-           "memset(&inst->model, 0, sizeof inst->model);\n    model_default_parameters(&inst->model.p);",
-           "memset(&inst->model, 0, sizeof inst->model);",
+           "memset(&inst->core, 0, sizeof inst->core);\n    model_default_parameters(&inst->core.model.p);",
+           "memset(&inst->core, 0, sizeof inst->core);",
            "fmi2Reset leaves the parameters zeroed instead of restoring their defaults"),
     Mutant("C26-reset-solver-kept", "fmu_build/src/solver.c", "memset(s, 0, sizeof *s);\n", "\n",
            "solver state (step size, counters, dense output) not cleared when a run starts"),
+    Mutant("P27-no-early-window", RULES,
+           "converged = converged and abs((Xe1 - Xe0) / (e1 - e0) - V) <= rtol * abs(V) + atol",
+           "pass  # mutant: the early window is ignored",
+           "settling's stricter rule dropped: only the two halves of the window must agree",
+           tests=["tests/test_rules.py", "tests/test_negative_cases.py"]),
     # ── root finding and booking ──
     Mutant("C23-illinois-plain-falsi", SOLVER, "if (side == -1) fa *= 0.5;", "if (side == -1) fa *= 1.0;",
            "root finder: plain regula falsi on one side (slower convergence, same root)"),

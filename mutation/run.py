@@ -32,12 +32,13 @@ from planted import C_TESTS, MUTANTS, Mutant  # noqa: E402
 from equivalent import EQUIVALENT  # noqa: E402
 
 FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
-MUTMUT_MODULES = ["parameters", "averaging", "analysis", "simulation"]
+MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip", "fmu/simulation"]
 # fast in-process tests only: mutmut runs the tests covering each mutated function, and the
 # scipy-reference, RK4, CLI and subprocess tests would cost minutes per surviving mutant
 # without seeing the mutated code (subprocesses import the unmutated package)
-MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/test_negative_cases.py",
-                "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
+MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_averaging.py",
+                "tests/test_negative_cases.py", "tests/test_analysis.py", "tests/test_mutation_kills.py",
+                "tests/test_independent_references.py", "tests/test_fmu.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
@@ -211,15 +212,24 @@ def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
                          capture_output=True, text=True)
     counts, survivors = {}, []
     for line in res.stdout.splitlines():
-        m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
-        if not m:
+        m = re.match(r"\s*(vibrodrive\.\S+): (.+)$", line)
+        if not m or not _module_of(m.group(1)):
             continue
-        name, module, status = m.group(1), m.group(2), m.group(3).strip()
+        name, module, status = m.group(1), _module_of(m.group(1)), m.group(2).strip()
         counts.setdefault(module, {}).setdefault(status, 0)
         counts[module][status] += 1
         if status not in ("killed", "not checked", "timeout"):
             survivors.append((name, status, mutant_diff(tree, name)))
     return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+
+
+def _module_of(name: str) -> str | None:
+    """The mutated module (as in MUTMUT_MODULES, e.g. theory/averaging) of a mutmut name
+    vibrodrive.theory.averaging.x_solve__mutmut_3."""
+    for mod in sorted(MUTMUT_MODULES, key=len, reverse=True):
+        if name.startswith("vibrodrive." + mod.replace("/", ".") + "."):
+            return mod
+    return None
 
 
 def _clean(log: str) -> str:
@@ -243,7 +253,8 @@ def mutant_diff(tree: Path, name: str) -> str:
     module mutmut writes (mutants/src/...), as `mutmut show` does but without a process
     per mutant."""
     import difflib
-    _, module, func = name.split(".", 2)
+    module = _module_of(name)
+    func = name[len("vibrodrive.") + len(module) + 1:]
     text, defs = _mutated_module(tree / "mutants" / "src" / "vibrodrive" / f"{module}.py")
     base = func.rsplit("__mutmut_", 1)[0]
     if func not in defs or base + "__mutmut_orig" not in defs:
