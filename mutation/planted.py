@@ -18,6 +18,7 @@ RULES, RK4 = "pytools/vibrodrive/rules.py", "pytools/vibrodrive/paper/fang_xu_20
 # tests a C mutant is run against, cheapest and most discriminating first
 C_TESTS = ["tests/test_independent_references.py", "tests/test_negative_cases.py", "tests/test_interface.py",
            "tests/test_fmu.py", "tests/test_analysis.py", "tests/test_driver.py", "tests/test_fmu_state.py",
+           "tests/test_chattering_guard.py",
            "-k", "not rk4 and not cli and not rebuilt and not chain_length"]
 
 

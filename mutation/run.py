@@ -154,6 +154,7 @@ markers = ["slow: longer runs (still part of make test)"]
 
 @dataclass
 class MutmutResult:
+    modules: list           # the mutated modules
     counts: dict            # module -> {status: n}
     survivors: list         # (name, diff)
     seconds: float
@@ -220,7 +221,7 @@ def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
         counts[module][status] += 1
         if status not in ("killed", "not checked", "timeout"):
             survivors.append((name, status, mutant_diff(tree, name)))
-    return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+    return MutmutResult(sorted(counts), counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
 
 
 def _module_of(name: str) -> str | None:
@@ -302,7 +303,7 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         killed = tot.get("killed", 0) + tot.get("timeout", 0)
         eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
         L += ["## mutmut on the core Python modules", "",
-              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in MUTMUT_MODULES)}, tests "
+              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in mm.modules)}, tests "
               f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
               f"{n_all} mutants, {n} checked before the run's time limit"
               + (f" ({n_all - n} not checked: the kill rate below is of the checked ones)" if n < n_all else "")
@@ -338,6 +339,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-mutmut", action="store_true")
     ap.add_argument("--timeout", type=float, default=600, help="seconds per planted mutant's tests")
     ap.add_argument("--mutmut-timeout", type=float, default=3600, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-modules", nargs="*", default=MUTMUT_MODULES,
+                    help="modules to mutate (default: %(default)s)")
     ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
     ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
     ap.add_argument("--mutmut-collect", type=Path, help="only report the verdicts of the mutmut run kept in this folder")
@@ -366,7 +369,7 @@ def main(argv=None) -> int:
         elif args.mutmut_resume:
             mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
         else:
-            mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout, args.mutmut_keep)
+            mm = run_mutmut(args.jobs, args.mutmut_modules, args.mutmut_timeout, args.mutmut_keep)
         print({k: v for k, v in mm.counts.items()}, flush=True)
     write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
     print(f"-> {args.out}")
