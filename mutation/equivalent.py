@@ -5,16 +5,23 @@ without an entry here is reported as a gap in the tests."""
 
 EQUIVALENT: dict[str, str] = {
     "C03-no-v-reset-restart":
-        "practically: a slide ends at v = -v_eps (the indicator is v + v_eps), and restarts in the same "
-        "direction only if F crossed the threshold in the v_eps/|a| before; the reset then removes at most "
-        "v_eps = 1e-10 of velocity, below every tolerance (no point found where it shows)",
+        "practically: the branch needs a forward slide whose velocity reaches -v_eps (the indicator "
+        "v + v_eps) while F >= F+ again, but there a = (F - F+)/(M + m) >= 0, so v is not falling: only a "
+        "grazing coincidence reaches it (likewise backward), and an input step would have to land in the "
+        "v_eps/|a| (about 1e-10 s) the velocity spends in (-v_eps, 0); what the reset then removes is at "
+        "most v_eps = 1e-10 of velocity, below every tolerance (no point found where it shows)",
     "C15-reset-switches":
-        "model_initialize only ever runs on a zeroed model: fmi2Instantiate and fmi2Reset memset it "
-        "(fmi2.c reset_instance), so the counters are already 0",
+        "model_initialize runs only from fmi2/fmi3 ExitInitializationMode, reachable only from "
+        "Instantiate/Reset, whose reset_instance zeroes the whole core; set_core refuses a state taken "
+        "after initialization while the instance is before it, and before initialization nothing counts "
+        "switches: the counters are already 0",
     "C16-reset-friction-work":
-        "as C15: W_friction_done is zeroed by reset_instance's memset before every initialisation",
+        "as C15: W_friction_done is zeroed by reset_instance's memset of the core before every "
+        "initialisation, and no booking happens before it",
     "C23-illinois-plain-falsi":
-        "the root stays bracketed and is approached from the crossed side; with the Illinois halving "
-        "kept on the other side only the number of iterations changes, and the located time is the "
-        "same to the root tolerance (1e-15 of a step)",
+        "in results: the root stays bracketed and b approaches it from the crossed side; when a stagnates "
+        "the interval b - a no longer shrinks below tol, so the loop runs its ROOT_MAX_ITER = 200 "
+        "iterations, over which plain regula falsi's linear convergence (on a quarter step, where the "
+        "indicator is nearly linear) brings b to the root to rounding: the same event time, more "
+        "indicator evaluations (a cost a benchmark sees, not a test)",
 }
