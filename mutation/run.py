@@ -87,6 +87,7 @@ def first_failure(output: str) -> str:
 
 SMOKE_TESTS = ["tests/test_independent_references.py", "-k", "closed_form_default or grazing"]
 SMOKE_TIMEOUT = 120.0  # the unmutated smoke run takes about 5 s
+BUILD_TIMEOUT = 180.0  # the unmutated build (both FMUs, documentation) takes about 10 s
 
 
 @dataclass
@@ -105,8 +106,14 @@ def run_planted(m: Mutant, timeout: float) -> PlantedResult:
         apply(m, tree)
         env = env_for(tree)
         if m.is_c:
-            b = subprocess.run([sys.executable, "fmu_build/build.py", "--out", str(tree / FMU_REL)], cwd=tree,
-                               env=env, capture_output=True, text=True)
+            # the build simulates each FMU once for its documentation: a mutant that makes
+            # the FMU crawl hangs there, and is caught as a timeout like in the smoke run
+            try:
+                b = subprocess.run([sys.executable, "fmu_build/build.py", "--out", str(tree / FMU_REL)], cwd=tree,
+                                   env=env, capture_output=True, text=True, timeout=BUILD_TIMEOUT)
+            except subprocess.TimeoutExpired:
+                return PlantedResult(m, "timeout", f"build (its documentation run) over {BUILD_TIMEOUT:.0f} s",
+                                     time.perf_counter() - t)
             if b.returncode != 0:
                 return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
                                      time.perf_counter() - t)
