@@ -24,4 +24,17 @@ EQUIVALENT: dict[str, str] = {
         "iterations, over which plain regula falsi's linear convergence (on a quarter step, where the "
         "indicator is nearly linear) brings b to the root to rounding: the same event time, more "
         "indicator evaluations (a cost a benchmark sees, not a test)",
+    # ── mutmut, vibrodrive.rules ──
+    **{f"vibrodrive.rules.x_correlation__mutmut_{n}":
+       "the dtype given to np.asarray only matters for inputs that are not numbers already (strings); "
+       "for the float, int and bool arrays every caller passes, a - a.mean() is the same float array"
+       for n in (3, 5, 7, 9)},
+    "vibrodrive.rules.x_correlation__mutmut_19":
+        "den <= 1e-300 only for a constant signal (den = 0, and then a @ b = 0 too): 0/0 gives NaN as "
+        "the guarded branch does (with a RuntimeWarning); signals of amplitude 1e-150 do not occur",
+    "vibrodrive.rules.x_correlation__mutmut_22":
+        "> or >= differ only at den == 1e-300 exactly, which no sampled signal of this model reaches",
+    "vibrodrive.rules.x_phases_opposite__mutmut_8":
+        "< or <= differ only where |cos((phi10 - phi30)/2)| equals 0.5 to the last bit; the rule labels "
+        "measured or swept phases, none of which lands there (phases_equal has the same boundary)",
 }

@@ -49,3 +49,32 @@ def test_every_layer_uses_the_same_window_and_nearest_solution(fmu, fmu_path):
     ref = steady_state_reference(p.eps, p.beta, p.Omega, p.k, p.phi, t_settle=300.0, periods=6)
     assert (ref["t0"], ref["t1"]) == pytest.approx((s.t0, s.t1))
     assert ref["V"] == pytest.approx(s.V, rel=1e-5) and ref["converged"] == s.converged
+
+
+# ── boundaries and messages (mutmut survivors of the rules module, issue 12 item 4) ──
+def test_convergence_bound_is_inclusive_for_halves_and_early_window():
+    # exact binary numbers: halves 1.0 and 1.5 differ by 0.5 = atol, early V 1.75 is 0.5 off V = 1.25
+    window, X = (0.0, 1.0, 2.0), (0.0, 1.0, 2.5)
+    assert window_velocity(window, X, rtol=0.0, atol=0.5)[3]
+    assert window_velocity(window, X, rtol=0.0, atol=0.5, early=((0.0, 1.0), (0.0, 1.75)))[3]
+    assert not window_velocity(window, X, rtol=0.0, atol=0.5, early=((0.0, 1.0), (0.0, 1.875)))[3]
+    assert not window_velocity(window, X, rtol=0.0, atol=0.25)[3]
+
+
+def test_correlation_of_small_signals_is_defined():
+    t = np.linspace(0, 10, 101)
+    assert correlation(1e-4 * np.sin(t), 1e-4 * np.sin(t)) == pytest.approx(1)  # den = 5e-7
+
+
+def test_phases_opposite_uses_the_difference():
+    assert phases_opposite(1.0 + math.pi, 1.0)        # |cos((2 + pi)/2)| = 0.84 with the sum
+    assert phases_opposite(1.0, 1.0 + math.pi) and not phases_opposite(1.0, 1.0)
+
+
+@pytest.mark.parametrize("t_settle, periods, words", [(-1.0, 4, "t_settle must be finite and >= 0, got -1.0"),
+                                                      (math.inf, 4, "t_settle must be finite"),
+                                                      (10.0, 1, "periods must be an integer >= 2, got 1")])
+def test_averaging_window_messages(t_settle, periods, words):
+    from vibrodrive.parameters import ParameterError
+    with pytest.raises(ParameterError, match=words):
+        averaging_window(1.0, t_settle, periods)
