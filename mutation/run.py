@@ -115,8 +115,11 @@ def run_planted(m: Mutant, timeout: float) -> PlantedResult:
                 return PlantedResult(m, "timeout", f"build (its documentation run) over {BUILD_TIMEOUT:.0f} s",
                                      time.perf_counter() - t)
             if b.returncode != 0:
-                return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
-                                     time.perf_counter() - t)
+                last = (b.stderr or b.stdout).strip().splitlines()[-1][:200]
+                # compiled, but the FMU failed the build's own documentation run: caught
+                ran = "FMICallException" in (b.stderr + b.stdout)
+                return PlantedResult(m, "killed" if ran else "stillborn",
+                                     ("build's documentation run: " if ran else "") + last, time.perf_counter() - t)
         # a mutant that makes the FMU crawl (tiny steps, endless events) is caught by a
         # short smoke run first, instead of by the long timeout of the whole subset
         stages = [(SMOKE_TESTS, SMOKE_TIMEOUT)] if m.is_c else []
