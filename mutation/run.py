@@ -32,12 +32,13 @@ from planted import C_TESTS, MUTANTS, Mutant  # noqa: E402
 from equivalent import EQUIVALENT  # noqa: E402
 
 FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
-MUTMUT_MODULES = ["parameters", "averaging", "analysis", "simulation"]
+MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip", "fmu/simulation"]
 # fast in-process tests only: mutmut runs the tests covering each mutated function, and the
 # scipy-reference, RK4, CLI and subprocess tests would cost minutes per surviving mutant
 # without seeing the mutated code (subprocesses import the unmutated package)
-MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_averaging.py", "tests/test_negative_cases.py",
-                "tests/test_analysis.py", "tests/test_independent_references.py", "tests/test_fmu.py",
+MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_averaging.py",
+                "tests/test_negative_cases.py", "tests/test_analysis.py", "tests/test_mutation_kills.py",
+                "tests/test_independent_references.py", "tests/test_fmu.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
@@ -86,6 +87,7 @@ def first_failure(output: str) -> str:
 
 SMOKE_TESTS = ["tests/test_independent_references.py", "-k", "closed_form_default or grazing"]
 SMOKE_TIMEOUT = 120.0  # the unmutated smoke run takes about 5 s
+BUILD_TIMEOUT = 180.0  # the unmutated build (both FMUs, documentation) takes about 10 s
 
 
 @dataclass
@@ -104,11 +106,20 @@ def run_planted(m: Mutant, timeout: float) -> PlantedResult:
         apply(m, tree)
         env = env_for(tree)
         if m.is_c:
-            b = subprocess.run([sys.executable, "fmu_build/build.py", "--out", str(tree / FMU_REL)], cwd=tree,
-                               env=env, capture_output=True, text=True)
-            if b.returncode != 0:
-                return PlantedResult(m, "stillborn", (b.stderr or b.stdout).strip().splitlines()[-1][:200],
+            # the build simulates each FMU once for its documentation: a mutant that makes
+            # the FMU crawl hangs there, and is caught as a timeout like in the smoke run
+            try:
+                b = subprocess.run([sys.executable, "fmu_build/build.py", "--out", str(tree / FMU_REL)], cwd=tree,
+                                   env=env, capture_output=True, text=True, timeout=BUILD_TIMEOUT)
+            except subprocess.TimeoutExpired:
+                return PlantedResult(m, "timeout", f"build (its documentation run) over {BUILD_TIMEOUT:.0f} s",
                                      time.perf_counter() - t)
+            if b.returncode != 0:
+                last = (b.stderr or b.stdout).strip().splitlines()[-1][:200]
+                # compiled, but the FMU failed the build's own documentation run: caught
+                ran = "FMICallException" in (b.stderr + b.stdout)
+                return PlantedResult(m, "killed" if ran else "stillborn",
+                                     ("build's documentation run: " if ran else "") + last, time.perf_counter() - t)
         # a mutant that makes the FMU crawl (tiny steps, endless events) is caught by a
         # short smoke run first, instead of by the long timeout of the whole subset
         stages = [(SMOKE_TESTS, SMOKE_TIMEOUT)] if m.is_c else []
@@ -153,6 +164,7 @@ markers = ["slow: longer runs (still part of make test)"]
 
 @dataclass
 class MutmutResult:
+    modules: list           # the mutated modules
     counts: dict            # module -> {status: n}
     survivors: list         # (name, diff)
     seconds: float
@@ -211,15 +223,24 @@ def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
                          capture_output=True, text=True)
     counts, survivors = {}, []
     for line in res.stdout.splitlines():
-        m = re.match(r"\s*(vibrodrive\.(\w+)\.\S+): (.+)$", line)
-        if not m:
+        m = re.match(r"\s*(vibrodrive\.\S+): (.+)$", line)
+        if not m or not _module_of(m.group(1)):
             continue
-        name, module, status = m.group(1), m.group(2), m.group(3).strip()
+        name, module, status = m.group(1), _module_of(m.group(1)), m.group(2).strip()
         counts.setdefault(module, {}).setdefault(status, 0)
         counts[module][status] += 1
         if status not in ("killed", "not checked", "timeout"):
             survivors.append((name, status, mutant_diff(tree, name)))
-    return MutmutResult(counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+    return MutmutResult(sorted(counts), counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+
+
+def _module_of(name: str) -> str | None:
+    """The mutated module (as in MUTMUT_MODULES, e.g. theory/averaging) of a mutmut name
+    vibrodrive.theory.averaging.x_solve__mutmut_3."""
+    for mod in sorted(MUTMUT_MODULES, key=len, reverse=True):
+        if name.startswith("vibrodrive." + mod.replace("/", ".") + "."):
+            return mod
+    return None
 
 
 def _clean(log: str) -> str:
@@ -243,7 +264,8 @@ def mutant_diff(tree: Path, name: str) -> str:
     module mutmut writes (mutants/src/...), as `mutmut show` does but without a process
     per mutant."""
     import difflib
-    _, module, func = name.split(".", 2)
+    module = _module_of(name)
+    func = name[len("vibrodrive.") + len(module) + 1:]
     text, defs = _mutated_module(tree / "mutants" / "src" / "vibrodrive" / f"{module}.py")
     base = func.rsplit("__mutmut_", 1)[0]
     if func not in defs or base + "__mutmut_orig" not in defs:
@@ -291,7 +313,7 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
         killed = tot.get("killed", 0) + tot.get("timeout", 0)
         eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
         L += ["## mutmut on the core Python modules", "",
-              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in MUTMUT_MODULES)}, tests "
+              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in mm.modules)}, tests "
               f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
               f"{n_all} mutants, {n} checked before the run's time limit"
               + (f" ({n_all - n} not checked: the kill rate below is of the checked ones)" if n < n_all else "")
@@ -327,6 +349,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-mutmut", action="store_true")
     ap.add_argument("--timeout", type=float, default=600, help="seconds per planted mutant's tests")
     ap.add_argument("--mutmut-timeout", type=float, default=3600, help="seconds for the whole mutmut run")
+    ap.add_argument("--mutmut-modules", nargs="*", default=MUTMUT_MODULES,
+                    help="modules to mutate (default: %(default)s)")
     ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
     ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
     ap.add_argument("--mutmut-collect", type=Path, help="only report the verdicts of the mutmut run kept in this folder")
@@ -355,7 +379,7 @@ def main(argv=None) -> int:
         elif args.mutmut_resume:
             mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
         else:
-            mm = run_mutmut(args.jobs, MUTMUT_MODULES, args.mutmut_timeout, args.mutmut_keep)
+            mm = run_mutmut(args.jobs, args.mutmut_modules, args.mutmut_timeout, args.mutmut_keep)
         print({k: v for k, v in mm.counts.items()}, flush=True)
     write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
     print(f"-> {args.out}")
