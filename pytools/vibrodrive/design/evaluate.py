@@ -18,7 +18,7 @@ import numpy as np
 
 from ..parameters import N_MODULES, Dimensionless
 from ..fmu.simulation import DEFAULT_TOLERANCE, driver
-from ..rules import averaging_window
+from ..rules import CONVERGE_ATOL, CONVERGE_RTOL, averaging_window, window_velocity
 
 STRETCH_SAMPLES = 32
 _WINDOW = (["X", "W_actuator", "W_friction"] + [f"module[{i}].time_stuck" for i in range(1, N_MODULES + 1)])
@@ -33,7 +33,7 @@ class Evaluation:
     P_drive: float                  # mean actuator power over the window
     P_friction: float               # mean friction dissipation over the window
     stuck_fraction: tuple
-    converged: bool                 # the two halves of the window agree (as steady_state)
+    converged: bool                 # the two halves of the window agree (rules.window_velocity)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -43,7 +43,7 @@ class Evaluation:
 
 def evaluate(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
              samples_per_period: int = STRETCH_SAMPLES, tolerance: float = DEFAULT_TOLERANCE,
-             converge_rtol: float = 1e-3, converge_atol: float = 1e-5, fmu=None) -> Evaluation:
+             converge_rtol: float = CONVERGE_RTOL, converge_atol: float = CONVERGE_ATOL, fmu=None) -> Evaluation:
     fmu = fmu or driver()
     t0, tm, t1 = averaging_window(params.period, t_settle, periods)
     fmu.start_dimensional(params.to_dimensional(), tolerance)
@@ -60,9 +60,10 @@ def evaluate(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
             X_mid = eta[-1]
     b = fmu.get(_WINDOW)
     span = t1 - t0
-    V = (b[0] - a[0]) / span
-    V_a, V_b = (X_mid - a[0]) / (tm - t0), (b[0] - X_mid) / (t1 - tm)
+    # the shared rule on the window's halves (the early window of steady_state is not
+    # sampled here: the design runs keep the cost of one window per point)
+    V, _, _, converged = window_velocity((t0, tm, t1), (a[0], X_mid, b[0]), converge_rtol, converge_atol)
     return Evaluation(V=float(V), max_stretch=stretch, drive_force=params.eps * params.beta * params.Omega**2,
                       P_drive=float((b[1] - a[1]) / span), P_friction=float((b[2] - a[2]) / span),
                       stuck_fraction=tuple(float(x) for x in (b[3:] - a[3:]) / span),
-                      converged=bool(abs(V_a - V_b) <= converge_rtol * abs(V) + converge_atol))
+                      converged=converged)
