@@ -67,13 +67,19 @@ def build(out: Path, n_modules: int, cc: str = "gcc", fmi_version: int = 2) -> P
         cmd = [cc, *CFLAGS, "-DVIBRODRIVE_GLIBC_COMPAT", f"-I{fmi_headers()}", f"-I{sources}",
                "-o", str(so), *(str(sources / f) for f in source_files), "-lm"]
         subprocess.run(cmd, check=True)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        partial = out.with_suffix(".fmu.part")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
-            for path in sorted(tmp.rglob("*")):
-                if path.is_file():
-                    z.write(path, path.relative_to(tmp).as_posix())
-        partial.replace(out)  # never leave a half-written FMU behind
+        pack_fmu(tmp, out)
+    return out
+
+
+def pack_fmu(folder: Path, out: Path) -> Path:
+    """Zip `folder` into the FMU `out`, atomically: never leave a half-written FMU behind."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_suffix(".fmu.part")
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+        for path in sorted(folder.rglob("*")):
+            if path.is_file():
+                z.write(path, path.relative_to(folder).as_posix())
+    partial.replace(out)
     return out
 
 

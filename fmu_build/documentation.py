@@ -52,6 +52,12 @@ def _rows(md) -> str:
     return "\n".join(out)
 
 
+def variables_table(md) -> str:
+    """The page's table of every variable of the modelDescription."""
+    return ("<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th>"
+            f"<th>start</th>\n<th>description</th></tr>\n{_rows(md)}\n</table>")
+
+
 def _plot(curves: dict, width=640, height=320, pad=48) -> str:
     """Inline SVG of X(t) for each curve: {label: (t, X)}."""
     t_max = max(float(t[-1]) for t, _ in curves.values())
@@ -124,16 +130,14 @@ td,th{{border:1px solid #bbb;padding:2px 6px;font-size:90%}}th{{background:#eee}
 module shifted by 3.1 rad (for three modules the paper's optimal gait (0, 0, 3.1)). {html.escape(speeds)}.</p>
 {_plot(curves)}
 <h2>Variables</h2>
-<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th>
-<th>description</th></tr>
-{_rows(md)}
-</table></body></html>
+{variables_table(md)}
+</body></html>
 """
 
 
-def add_documentation(fmu: Path) -> Path:
-    """Write documentation/index.html into the FMU (replacing an earlier one)."""
-    text = page(fmu)
+def add_documentation(fmu: Path, make_page=page) -> Path:
+    """Write documentation/index.html, make_page(fmu), into the FMU (replacing an earlier one)."""
+    text = make_page(fmu)
     partial = fmu.with_suffix(".fmu.doc")
     with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as dst:
         for item in src.infolist():

@@ -10,14 +10,14 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 import fmpy
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from documentation import _plot, _rows  # noqa: E402
+from build import pack_fmu  # noqa: E402
+from documentation import _plot, add_documentation, variables_table  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -111,10 +111,8 @@ inputs. The tether must be underdamped, d_t &lt; 2 sqrt(k_t m_s) (refused otherw
 <p>Default parameters, inputs from fmpy's input table; the sledge is stuck {100 * stuck:.0f}% of the time.</p>
 {_plot(curves)}
 <h2>Variables</h2>
-<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th>
-<th>description</th></tr>
-{_rows(md)}
-</table></body></html>
+{variables_table(md)}
+</body></html>
 """
 
 
@@ -128,15 +126,8 @@ def build(out: Path, cc: str = "gcc") -> Path:
         (tmp / "modelDescription.xml").write_text(model_description())
         subprocess.run([cc, *CFLAGS, f"-I{headers}", "-o", str(tmp / "binaries" / "linux64" / f"{MODEL_IDENTIFIER}.so"),
                         str(tmp / "sources" / "payload.c"), "-lm"], check=True)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        partial = out.with_suffix(".fmu.part")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
-            for path in sorted(tmp.rglob("*")):
-                if path.is_file():
-                    z.write(path, path.relative_to(tmp).as_posix())
-        partial.replace(out)
-    with zipfile.ZipFile(out, "a", zipfile.ZIP_DEFLATED) as z:
-        z.writestr("documentation/index.html", documentation(out))
+        pack_fmu(tmp, out)
+    add_documentation(out, documentation)
     return out
 
 
