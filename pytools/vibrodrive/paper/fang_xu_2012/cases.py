@@ -2,6 +2,8 @@
 the k-scans and the Fig. 16 family (Fang & Xu 2012, Sects. 4-6)."""
 from __future__ import annotations
 
+import numpy as np
+
 from ...parameters import PAPER, Dimensional, Dimensionless
 
 # The paper's parameter points.  Lines: (name, k, which phase varies, the fixed phases).
@@ -43,3 +45,10 @@ def fminus08() -> tuple[float, float]:
     """eps, beta if f- = 0.8 as Sect. 6 says (k = 0.25 kept: f+ = 0.2), L by eq. (25), g = 10."""
     d = Dimensional(f_minus=0.8, f_plus=0.2).to_dimensionless()
     return d.eps, d.beta
+
+
+def mask_runs(mask) -> list[tuple[int, int]]:
+    """(first, last) index of every run of True in mask (where a claim or a figure
+    marks a region along a line)."""
+    edges = np.diff(np.concatenate([[0], np.asarray(mask, bool).astype(int), [0]]))
+    return [(int(j), int(k) - 1) for j, k in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1))]

@@ -22,7 +22,7 @@ from ...parameters import PAPER, Dimensional
 from ...rules import (CONVERGE_ATOL, CONVERGE_RTOL, PHASE_NEAR, STICK_MIN, phases_equal, phases_opposite,
                       sticks)
 from ...theory.averaging import solve_line
-from .cases import LINES, PHI30_FAMILY
+from .cases import LINES, PHI30_FAMILY, mask_runs
 
 NEAR = PHASE_NEAR
 REL_OK = 0.10       # a formula agrees within 10 %
@@ -225,19 +225,8 @@ def _regions(df):
 
 def _fmt_range(x, mask):
     """The phase intervals where mask holds, as text."""
-    if not np.any(mask):
-        return "none"
-    out, j = [], 0
-    while j < len(x):
-        if mask[j]:
-            k = j
-            while k + 1 < len(x) and mask[k + 1]:
-                k += 1
-            out.append(f"[{x[j]:.2f}, {x[k]:.2f}]")
-            j = k + 1
-        else:
-            j += 1
-    return ", ".join(out)
+    runs = mask_runs(mask)
+    return ", ".join(f"[{x[j]:.2f}, {x[k]:.2f}]" for j, k in runs) if runs else "none"
 
 
 def _rel(run, name):

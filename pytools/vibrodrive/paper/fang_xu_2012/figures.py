@@ -25,7 +25,7 @@ import numpy as np                # noqa: E402
 
 from ...rules import STICK_MIN, phases_equal, phases_opposite, sticks   # noqa: E402
 from ...theory.averaging import eta_from_averaging   # noqa: E402
-from .cases import LINES, PHI30_FAMILY     # noqa: E402
+from .cases import LINES, PHI30_FAMILY, mask_runs     # noqa: E402
 from .claims import REL_OK, line_rel       # noqa: E402
 
 SHOW_PERIODS = 5
@@ -63,17 +63,7 @@ def _shade_stuck(ax, f, i):
 def _intervals(x, mask):
     """(start, end) of the runs of mask along x, each widened by half a grid step."""
     h = (x[1] - x[0]) / 2 if len(x) > 1 else 0.0
-    out, j = [], 0
-    while j < len(x):
-        if mask[j]:
-            k = j
-            while k + 1 < len(x) and mask[k + 1]:
-                k += 1
-            out.append((x[j] - h, x[k] + h))
-            j = k + 1
-        else:
-            j += 1
-    return out
+    return [(x[j] - h, x[k] + h) for j, k in mask_runs(mask)]
 
 
 # the paper's names of the regions of big error (Sects. 4.1, 4.2)
