@@ -32,7 +32,8 @@ process pool if the old one broke, up to `retries` times; only then do its point
 get an error row in the returned table, not persisted, so a restart retries them.
 
 V_averaging is V of the asymptotically stable solution of the averaged equations
-(averaging.solve at that point alone, so it does not depend on the chunking); when
+(what averaging.solve gives at that point alone, computed for a whole chunk at once by
+averaging_batch.solve_points, so it does not depend on the chunking); when
 several are stable, the one nearest the simulated V (`AveragingResult.nearest_stable`,
 the rule every comparison uses); NaN when none is (or the amplitude diverges),
 whether or not (21) holds, and for chains other than the paper's three modules.
@@ -68,6 +69,7 @@ from .fmu.driver import FMUDriver, FMUError, chain_length, default_fmu_path
 from .fmu.simulation import steady_state
 from .parameters import PAPER, Dimensionless
 from .theory.averaging import solve
+from .theory.averaging_batch import solve_points
 
 
 
@@ -166,11 +168,13 @@ def _install(sha: str, path: str | None = None, data: bytes | None = None) -> No
             _IDLE[sha] = [FMUDriver(_FMU_FILES[sha])]
 
 
-def _point(p: dict, driver) -> dict:
+def _point(p: dict, driver) -> tuple[dict, Dimensionless | None]:
+    """The FMU's row of one point, and its parameter set when the averaging applies."""
     start = time.perf_counter()
     n = driver.n_modules
     row = {name: math.nan for name in results(n)[:1 + n]}
     row.update(switches=None, converged=None, V_averaging=math.nan, error=None)
+    params = None
     try:
         params = Dimensionless(eps=p["eps"], beta=p["beta"], Omega=p["Omega"], k=p["k"],
                                phi=tuple(p[f"phi{i}0"] for i in range(1, n + 1)))
@@ -180,30 +184,56 @@ def _point(p: dict, driver) -> dict:
                    **{f"stuck_fraction_{i + 1}": f for i, f in enumerate(s.stuck_fraction)})
     except Exception as e:
         row["error"] = f"{type(e).__name__}: {e}"
-    if row["error"] is None and n == 3:   # the averaging is the three-module theory
-        try:
-            best = solve(params.eps, params.beta, params.Omega, params.k, params.phi).nearest_stable(s.V)
-            row["V_averaging"] = math.nan if best is None else best.V
-        except Exception as e:
-            row["error"] = f"averaging: {type(e).__name__}: {e}"
     row["seconds"] = time.perf_counter() - start
-    return row
+    # the averaging is the three-module theory
+    return row, (params if row["error"] is None and n == 3 else None)
+
+
+def _add_averaging(rows: list, params: list) -> None:
+    """V_averaging of every row with parameters, in one vectorised pass over the chunk
+    (solve_points gives each point exactly what averaging.solve gives it alone, so the
+    chunking does not matter); its time is shared out over the rows."""
+    todo = [(row, p) for row, p in zip(rows, params) if p is not None]
+    if not todo:
+        return
+    start = time.perf_counter()
+    try:
+        res = solve_points([p.eps for _, p in todo], [p.beta for _, p in todo], [p.Omega for _, p in todo],
+                           [p.k for _, p in todo], [p.phi for _, p in todo])
+    except Exception:   # one point the batch cannot take: each point alone, its own error
+        res = []
+        for row, p in todo:
+            try:
+                res.append(solve(p.eps, p.beta, p.Omega, p.k, p.phi))
+            except Exception as e:
+                row["error"] = f"averaging: {type(e).__name__}: {e}"
+                res.append(None)
+    share = (time.perf_counter() - start) / len(todo)
+    for (row, _), r in zip(todo, res):
+        if r is None:
+            continue
+        best = r.nearest_stable(row["V"])
+        row["V_averaging"] = math.nan if best is None else best.V
+        row["seconds"] += share
 
 
 def _run_chunk(sha: str, points: list) -> list:
     with _LOCK:
         idle = _IDLE.setdefault(sha, [])
         driver = idle.pop() if idle else None
-    rows = []
+    rows, params = [], []
     for p in points:
         driver = driver or FMUDriver(_FMU_FILES[sha])
-        rows.append(_point(p, driver))
-        if (rows[-1]["error"] or "").startswith(FMUError.__name__):
+        row, par = _point(p, driver)
+        rows.append(row)
+        params.append(par)
+        if (row["error"] or "").startswith(FMUError.__name__):
             driver.close()   # an instance that failed may be in any state: start afresh
             driver = None
     if driver is not None:
         with _LOCK:
             _IDLE[sha].append(driver)
+    _add_averaging(rows, params)
     return rows
 
 
