@@ -14,6 +14,9 @@ sys.path.insert(0, str(ROOT / "fmu_build"))
 import fuzz  # noqa: E402  (fmu_build/fuzz.py)
 
 from vibrodrive.fmu import FMUDriver, FMUError  # noqa: E402
+from vibrodrive.fmu.simulation import simulate  # noqa: E402
+from vibrodrive.parameters import Dimensionless  # noqa: E402
+from vibrodrive.solvers.reference import simulate_reference, steady_state_reference  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -135,9 +138,6 @@ EXTREMES = [
 
 @pytest.mark.parametrize("kw", EXTREMES, ids=[",".join(f"{k}={v}" for k, v in e.items()) for e in EXTREMES])
 def test_legal_extremes_match_scipy_reference(fmu, kw):
-    from vibrodrive.fmu.simulation import simulate
-    from vibrodrive.parameters import Dimensionless
-    from vibrodrive.solvers.reference import simulate_reference
     p = Dimensionless(phi=(0.0, 0.0, 3.0), **kw)
     f = simulate(p, 60.0, dt=20.0, fmu=fmu)
     x = f[[f"module[{i}].x" for i in (1, 2, 3)]].values[1:]
@@ -148,12 +148,20 @@ def test_legal_extremes_match_scipy_reference(fmu, kw):
 
 @pytest.mark.parametrize("values", [{"m": 0.0}, {"b": 0.0}], ids=["m=0", "b=0"])
 def test_no_drive_nobody_moves(fmu, values):
-    """m = 0 or b = 0: no force, every module stays at rest (the scipy reference
-    is not used here: with beta = 0 exactly it does not return)."""
+    """m = 0 or b = 0: no force, every module stays at rest, in the FMU and in the
+    scipy reference at beta = 0 (which once never returned there)."""
     fmu.start({**values, "phi0[3]": 3.0})
     fmu.advance(50.0)
     out = fmu.get([f"module[{i}].{q}" for i in (1, 2, 3) for q in ("x", "v")] + ["W_friction"])
     assert np.all(out == 0.0)
+    p = Dimensionless(beta=0.0, phi=(0.0, 0.0, 3.0))
+    r = simulate_reference(p.eps, p.beta, p.Omega, p.k, p.phi, 50.0, t_eval=[10.0, 50.0, 60.0])
+    assert list(r.times) == [10.0, 50.0] and np.all(r.x == 0.0) and np.all(r.v == 0.0)
+    assert r.events == [] and r.initial_modes == (0, 0, 0)
+    whole = simulate_reference(p.eps, p.beta, p.Omega, p.k, p.phi, 50.0)
+    assert list(whole.times) == [0.0, 50.0] and np.all(whole.modes == 0)
+    s = steady_state_reference(p.eps, p.beta, p.Omega, p.k, p.phi, t_settle=30.0, periods=4)
+    assert s["V"] == 0.0 and s["converged"] and s["stuck_fraction"] == (1.0, 1.0, 1.0)
 
 
 def test_frictionless_chain_keeps_its_momentum(fmu):

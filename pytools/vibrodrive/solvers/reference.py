@@ -160,6 +160,17 @@ def simulate_reference(eps, beta, Omega, k, phi, t_end, rtol=1e-10, atol=1e-12, 
         out_t.append(0.0), out_y.append(y.copy()), out_m.append(tuple(modes))
     j = 0                      # next t_eval index to fill
     t0, ph0, same_instant = 0.0, 0.0, 0
+    if sysm.A == 0.0:
+        # No drive (beta = 0): from rest every F_i stays 0, inside the stick band, so
+        # the exact solution is rest.  Integrating it would not end: the extremum
+        # indicators dF_i are then identically 0, and solve_ivp reports a zero that
+        # stays zero as a crossing at every step, one segment per step.
+        t0 = t_end
+        if t_eval is not None:
+            j = int(np.searchsorted(t_eval, t_end, side="right"))
+            out_t.extend(t_eval[:j]), out_y.extend([y.copy()] * j), out_m.extend([tuple(modes)] * j)
+        else:
+            out_t.append(float(t_end)), out_y.append(y.copy()), out_m.append(tuple(modes))
     while t0 < t_end:
         rhs, events = sysm.segment(tuple(modes), ph0, y)
         sol = solve_ivp(rhs, (0.0, t_end - t0), y, method="DOP853", rtol=rtol, atol=atol,
