@@ -169,8 +169,9 @@ def report(f: dict, valgrind_run: dict | None, soak: dict | None, extra: str = "
               "(Omega = 0.2, beta = 200; Omega = 0.1, beta = 800) and beta = 1e-9 match the scipy reference",
               "(vibrodrive.solvers.reference) to 2e-6 in every position at t = 20, 40, 60; m = 0 and b = 0 stay",
               "exactly at rest; the frictionless chain (f+ = f- = 0) follows its closed form to 1e-8.",
-              "Not checked against the reference: beta = 0 exactly, where `simulate_reference` does not return",
-              "(more than 120 s for t_end = 30; a finding for the Python reference, not the FMU).", ""]
+              "beta = 0 exactly is checked against the reference too: `simulate_reference` once did not return",
+              "there (more than 120 s for t_end = 30: its extremum indicators dF_i are identically 0 and solve_ivp",
+              "took the standing zero for a crossing at every step); it now returns the exact solution, rest.", ""]
     if extra:
         lines += [extra, ""]
     return "\n".join(lines)
