@@ -16,6 +16,9 @@ BAD_NUMBERS = ["abc", "nan", "inf", "-inf", "1e999", "", "0x", "1,5", "--"]
 # for NAME=START:STOP:COUNT and NAME=VALUE specs
 BAD_SPECS = ["phi10", "phi10=", "phi10=0:1", "phi10=a:b:3", "phi10=0:1:x", "phi10=0:1:0", "nope=0:1:3",
              "phi10=nan:1:3", "=1", "k=abc", "k=inf"]
+# NAME[=LOW:HIGH] of `optimize --free`: "phi10" and "phi10=0:1" are good there
+BAD_FREE = ["nope", "phi10=", "phi10=1:0", "phi10=a:b", "phi10=0:1:3", "Omega=0:1", "k=0.5:inf", "=1", "k=abc"]
+OWN_POOL = {"--free": BAD_FREE}
 SKIP = {"-h", "--help", "--out", "--fmu", "--scheduler"}   # paths and addresses: any text is a name
 
 
@@ -49,6 +52,7 @@ def _bad_values(action):
     pool = BAD_SPECS if spec and not choices else BAD_NUMBERS
     if choices:
         pool = ["not-a-choice", ""]
+    pool = OWN_POOL.get(action.option_strings[-1], pool)
     n = action.nargs if isinstance(action.nargs, int) else 1
     return st.lists(st.sampled_from(pool), min_size=n, max_size=n)
 
@@ -65,7 +69,8 @@ def bad_invocation(draw):
     if kind == "missing":
         return [*command, option], option
     values = draw(_bad_values(action))
-    if action.type is None and not action.choices and all(v in ("",) for v in values):
+    if (action.type is None and not action.choices and all(v in ("",) for v in values)
+            and option not in OWN_POOL):
         values = ["phi10"]
     return [*command, option, *values], option
 
@@ -118,3 +123,13 @@ def test_sweep_refuses_non_finite_values_before_any_work(tmp_path):
     rc, stdout, err = _run(["sweep", "--out", str(out), "--table", str(table)])
     assert rc == 2 and "--table" in err and "not finite" in err
     assert not out.exists()
+
+
+def test_free_spec_that_is_valid_is_not_drawn_as_bad():
+    """hypothesis once drew `optimize --free phi10` as a malformed option (valid there, so
+    the run optimised and exited 0): --free draws from its own pool, each member bad."""
+    assert _bad_values(dict(COMMANDS["optimize"])["--free"]) is not None
+    assert OWN_POOL["--free"] is BAD_FREE and not {"phi10", "phi10=0:1"} & set(BAD_FREE)
+    for bad in BAD_FREE:
+        rc, out, err = _run(["optimize", "--free", bad])
+        assert rc == 2 and "--free" in err and out == "", (bad, rc, err)
