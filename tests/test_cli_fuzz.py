@@ -128,8 +128,8 @@ def test_sweep_refuses_non_finite_values_before_any_work(tmp_path):
 def test_free_spec_that_is_valid_is_not_drawn_as_bad():
     """hypothesis once drew `optimize --free phi10` as a malformed option (valid there, so
     the run optimised and exited 0): --free draws from its own pool, each member bad."""
-    assert _bad_values(dict(COMMANDS["optimize"])["--free"]) is not None
-    assert OWN_POOL["--free"] is BAD_FREE and not {"phi10", "phi10=0:1"} & set(BAD_FREE)
+    drawn = repr(_bad_values(dict(COMMANDS["optimize"])["--free"]))
+    assert "'nope'" in drawn and "'phi10'" not in drawn and "'phi10=0:1'" not in drawn
     for bad in BAD_FREE:
         rc, out, err = _run(["optimize", "--free", bad])
         assert rc == 2 and "--free" in err and out == "", (bad, rc, err)
