@@ -1,5 +1,7 @@
 """The FMU as an FMU: valid, consistent between its interfaces and with its own
 sources, independent of the communication step, and safe on bad input."""
+import contextlib
+import io
 import json
 import math
 import shutil
@@ -13,6 +15,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
+from vibrodrive import cli
 from vibrodrive.parameters import Dimensional, Dimensionless
 from vibrodrive.fmu.simulation import simulate, steady_state, steady_state_model_exchange
 
@@ -272,7 +275,7 @@ def test_cli_steady_dimensional_reports_metres_per_second():
     (["--eps", "-1"], "--eps"), (["--k", "abc"], "--k"), (["--phi", "0", "1"], "--phi"),
     (["--M", "-2"], "--M"), (["--periods", "1"], "--periods"), (["--k", "0.5", "--c", "100"], "--k"),
     (["--t-settle", "nan"], "--t-settle"), (["--m", "0"], "--m"), (["--omega", "10"], "--omega"),
-    (["--fmu", "README.md"], "--fmu"), (["--tolerance", "2"], "--tolerance"),
+    (["--fmu", str(Path(__file__).resolve().parents[1] / "README.md")], "--fmu"), (["--tolerance", "2"], "--tolerance"),
     (["--fmu", "/nonexistent.fmu"], "--fmu"),
     (["simulate", "--t-end", "1e300", "--dt", "1e-300"], "--t-end"),
     (["simulate", "--dt", "0"], "--dt"), (["average", "--beta", "-1"], "--beta"),
@@ -281,12 +284,17 @@ def test_cli_steady_dimensional_reports_metres_per_second():
 def test_cli_bad_input_is_one_line_and_status_2(args, option):
     command = args[:1] if args[0] in ("simulate", "average", "compare") else ["steady"]
     args = args[1:] if args[0] in ("simulate", "average", "compare") else args
-    proc = subprocess.run([sys.executable, "-m", "vibrodrive.cli", *command, *args], capture_output=True,
-                          text=True, timeout=60, cwd=Path(__file__).resolve().parents[1])
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and option in lines[0], proc.stderr
-    assert "Traceback" not in proc.stderr
+    # in-process (the entry point itself runs as a subprocess in the tests above)
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        try:
+            rc = cli.main([*command, *args])
+        except SystemExit as e:
+            rc = e.code
+    assert rc == 2
+    lines = err.getvalue().strip().splitlines()
+    assert len(lines) == 1 and option in lines[0], err.getvalue()
+    assert "Traceback" not in err.getvalue() and out.getvalue() == ""
 
 
 def test_cli_simulate_writes_csv(tmp_path):
