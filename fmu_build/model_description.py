@@ -25,6 +25,8 @@ HEADER_FILES = ["config.h", "interface.h", "model.h", "solver.h", "fmustate.h"] 
 # value-reference layout (written into src/interface.h by c_header())
 VR_PHI0_BASE, VR_ETA_BASE, VR_MODULE_STRIDE = 1000, 2000, 10000
 VR_F_EXT_BASE, VR_DELTA_OMEGA_BASE = 3000, 4000  # inputs F_ext[i], delta_omega[i]
+# sensitivity[k], k = 1..(2N)^2: above every module field of the longest chain (99 modules)
+VR_SENSITIVITY_BASE = 1_000_000
 MODULE_FIELDS = {"x": 1, "v": 2, "mode": 3, "R": 4, "F": 5, "xi": 6, "time_stuck": 7,
                  "switches": 8, "P_friction": 9, "P_actuator": 10, "F_spring": 11,
                  "der(x)": 12, "der(v)": 13, "theta": 14, "der(theta)": 15}
@@ -42,7 +44,7 @@ UNITS = {  # unit name -> SI base-unit exponents for <UnitDefinitions>
     "1": dict(), "kg": dict(kg=1), "m": dict(m=1), "s": dict(s=1), "m/s": dict(m=1, s=-1),
     "m/s2": dict(m=1, s=-2), "N": dict(kg=1, m=1, s=-2), "N/m": dict(kg=1, s=-2),
     "J": dict(kg=1, m=2, s=-2), "W": dict(kg=1, m=2, s=-3), "rad": dict(rad=1),
-    "rad/s": dict(rad=1, s=-1),
+    "rad/s": dict(rad=1, s=-1), "1/s": dict(s=-1),
 }
 
 
@@ -58,6 +60,7 @@ class Variable:
     start: float | int | None = None
     unit: str | None = None
     derivative_of: str | None = None  # name of the state this is the derivative of
+    solver_only: bool = False         # of the co-simulation solver, not of the Modelica model
 
 
 def read_config(name: str) -> str:
@@ -92,6 +95,10 @@ def variables(n_modules: int) -> list[Variable]:
         param("v_eps", 10, 1e-10, "m/s", "velocity margin of the rest-arrival event indicators; unused in Modelica"),
         Variable("N", 11, "number of modules in the chain", type="Integer", causality="local",
                  variability="constant", initial="exact", start=n_modules),
+        Variable("sensitivities", 12, "1: the co-simulation solver also computes sensitivity[] and "
+                 "grazing_switches (0: off, the default; not used by Model Exchange or Modelica tools)",
+                 type="Integer", causality="parameter", variability="fixed", initial="exact", start=0,
+                 solver_only=True),
     ]
     vs += [param(f"phi0[{i}]", VR_PHI0_BASE + i, 0.0, "rad", "initial phase of each internal mass")
            for i in range(1, n_modules + 1)]
@@ -108,6 +115,10 @@ def variables(n_modules: int) -> list[Variable]:
         Variable("der(W_external)", 36, "power of the external forces F_ext", unit="W",
                  derivative_of="W_external"),
     ]
+    vs += [Variable("grazing_switches", 37, "co-simulation with sensitivities = 1: switches since the start "
+                    "at which the saltation matrix is unbounded (grazing: zero deceleration or indicator rate)",
+                    type="Integer", causality="output", variability="discrete", initial="calculated",
+                    solver_only=True)]
     vs += [Variable(f"F_ext[{i}]", VR_F_EXT_BASE + i, "external force on each body (a load, a tether, a slope)",
                     causality="input", start=0.0, unit="N") for i in range(1, n_modules + 1)]
     vs += [Variable(f"delta_omega[{i}]", VR_DELTA_OMEGA_BASE + i,
@@ -145,6 +156,14 @@ def variables(n_modules: int) -> list[Variable]:
             Variable(f"der({p}theta)", vr("der(theta)"), "drive frequency, omega + delta_omega", unit="rad/s",
                      derivative_of=p + "theta"),
         ]
+    n2 = 2 * n_modules
+    # d x/d x and d v/d v are pure numbers, d x/d v is in s and d v/d x in 1/s
+    units = {(False, False): "1", (False, True): "s", (True, False): "1/s", (True, True): "1"}
+    vs += [Variable(f"sensitivity[{k}]", VR_SENSITIVITY_BASE + k,
+                    "co-simulation with sensitivities = 1: d y(t) / d y(t_start) of y = (module[i].x, "
+                    "module[i].v), row-major (0 otherwise)", causality="output", initial="calculated",
+                    unit=units[((k - 1) // n2 >= n_modules, (k - 1) % n2 >= n_modules)], solver_only=True)
+           for k in range(1, n2 * n2 + 1)]
     return vs
 
 
@@ -175,7 +194,8 @@ def c_header() -> str:
             " * module[i].field = VR_MODULE_STRIDE * i + MF_field (i, j from 1) */",
             f"#define VR_PHI0_BASE {VR_PHI0_BASE}", f"#define VR_ETA_BASE {VR_ETA_BASE}",
             f"#define VR_MODULE_STRIDE {VR_MODULE_STRIDE}",
-            f"#define VR_F_EXT_BASE {VR_F_EXT_BASE}", f"#define VR_DELTA_OMEGA_BASE {VR_DELTA_OMEGA_BASE}"]
+            f"#define VR_F_EXT_BASE {VR_F_EXT_BASE}", f"#define VR_DELTA_OMEGA_BASE {VR_DELTA_OMEGA_BASE}",
+            f"#define VR_SENSITIVITY_BASE {VR_SENSITIVITY_BASE} /* sensitivity[k] = base + k */"]
     out += [f"#define MF_{_c_name(f)} {k}" for f, k in MODULE_FIELDS.items()]
     out += ["", "/* start values of the parameters */"]
     out += [f"#define START_{_c_name(v.name)} {_fmt(v.start)}" for v in vs

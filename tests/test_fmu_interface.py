@@ -90,6 +90,9 @@ def _expected(frame, d):
     exp["W_friction"] = (trapz(P_fric_total), 2e-3)
     exp["W_external"] = exp["der(W_external)"] = (np.zeros_like(t), 0)  # no external force in this run
     exp["module[1].v"] = exp["module[2].v"] = exp["module[3].v"] = None  # the states themselves
+    # the solver's sensitivities are off unless asked for (tests/test_sensitivity.py)
+    exp["grazing_switches"] = (np.zeros_like(t), 0)
+    exp.update({f"sensitivity[{k}]": (np.zeros_like(t), 0) for k in range(1, 37)})
     return exp
 
 

@@ -103,7 +103,7 @@ def test_serialized_header_carries_version_guid_and_chain_length(fmu):
     fmu.advance(1.0)
     data = fmu.save_state()
     magic, version, guid, n, size = _header(data)
-    assert magic == b"VIBROFMS" and version == 1
+    assert magic == b"VIBROFMS" and version == 2
     assert guid == fmu.model_description.guid and n == 3 and size == len(data) - 84
 
 

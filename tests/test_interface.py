@@ -28,6 +28,8 @@ def flat():
 
 def test_every_fmu_variable_is_a_modelica_variable_with_the_same_metadata(flat):
     for v in model_description.variables(3):
+        if v.solver_only:       # the co-simulation solver's sensitivities: not the model's
+            continue
         if v.derivative_of:
             assert v.derivative_of in flat
             continue

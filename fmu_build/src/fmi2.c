@@ -304,6 +304,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     model_outputs(&inst->core.model, &out);
     for (size_t k = 0; k < nvr; k++) {
         VarStatus st = model_get_real(&inst->core.model, &out, vr[k], &value[k]);
+        if (st == VAR_UNKNOWN && solver_get_real(&inst->core.solver, vr[k], &value[k])) st = VAR_OK;
         if (st != VAR_OK) return var_error(inst, fname, st, vr[k], "");
     }
     return fmi2OK;
@@ -336,7 +337,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     return fmi2OK;
 }
 
-/* The FMU has no settable Integers and no Boolean or String variables at all. */
+/* The FMU has no Boolean or String variables at all. */
 static fmi2Status no_such_variables(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t nvr) {
     if (nvr == 0) return fmi2OK;
     return fail(inst, fn, "value reference %u is not available", vr[0]);
@@ -347,11 +348,12 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     NEED(vr, nvr);
     NEED(value, nvr);
     for (size_t k = 0; k < nvr; k++) {
-        int v;
-        if (model_get_integer(&inst->core.model, vr[k], &v) == VAR_OK)
-            return fail(inst, fname, "value reference %u is not settable", vr[k]);
+        char msg[256] = "";
+        VarStatus st = model_set_integer(&inst->core.model, vr[k], value[k],
+                                         inst->core.initialized ? SET_AT_EVENT : SET_BEFORE_INIT, msg, sizeof msg);
+        if (st != VAR_OK) return var_error(inst, fname, st, vr[k], msg);
     }
-    return no_such_variables(inst, fname, vr, nvr);
+    return fmi2OK;
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
     ENTER(F_GetBoolean);

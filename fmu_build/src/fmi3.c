@@ -308,6 +308,7 @@ static int array_size(fmi3ValueReference vr) {
     case VR_F_EXT_BASE: return N_MODULES;
     case VR_DELTA_OMEGA_BASE: return N_MODULES;
     case VR_EVENT_INDICATORS: return N_FMU_EVENT_INDICATORS;
+    case VR_SENSITIVITY_BASE: return N_SENS * N_SENS;
     default: return 0;
     }
 }
@@ -342,7 +343,8 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
             continue;
         }
         for (int e = n ? 1 : 0; e <= n; e++) {
-            if (model_get_real(&inst->core.model, &out, vr + (unsigned)e, &values[k]) != VAR_OK)
+            if (model_get_real(&inst->core.model, &out, vr + (unsigned)e, &values[k]) != VAR_OK
+                && !solver_get_real(&inst->core.solver, vr + (unsigned)e, &values[k]))
                 return fail(inst, fname, "no Float64 variable has value reference %u", vr);
             k++;
         }
@@ -395,8 +397,15 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     ENTER(F_Set);
     NEED(valueReferences, nValueReferences);
     NEED(values, nValues);
-    if (nValueReferences == 0) return fmi3OK;
-    return fail(inst, fname, "value reference %u is not settable", valueReferences[0]);
+    NEED_COUNT(nValues, nValueReferences);
+    for (size_t k = 0; k < nValueReferences; k++) {
+        char msg[256] = "";
+        VarStatus st = model_set_integer(&inst->core.model, valueReferences[k], values[k],
+                                         inst->core.initialized ? SET_AT_EVENT : SET_BEFORE_INIT, msg, sizeof msg);
+        if (st == VAR_UNKNOWN) return fail(inst, fname, "no Int32 variable has value reference %u", valueReferences[k]);
+        if (st != VAR_OK) return fail(inst, fname, "%s", msg);
+    }
+    return fmi3OK;
 }
 
 /* The FMU has no variables of the other types. */

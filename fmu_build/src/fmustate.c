@@ -88,6 +88,12 @@ static bool payload_valid(const unsigned char *p) {
         if (!isfinite(m->y[i]) || !isfinite(s->y[i])) return false;
     for (int i = 0; i < N_MODULES; i++)
         if (m->mode[i] < MODE_BACKWARD || m->mode[i] > MODE_FORWARD || m->switches[i] < 0) return false;
+    if (m->grazing_switches < 0) return false;
+    /* the sensitivities: each matrix finite (NaN would pass silently into every output) */
+    const double *mats[] = {s->S, s->S_prev, s->A, s->S_out};
+    for (size_t k = 0; k < sizeof mats / sizeof mats[0]; k++)
+        for (int q = 0; q < N_SENS * N_SENS; q++)
+            if (!isfinite(mats[k][q])) return false;
     if (s->n_dense < 0 || s->n_dense > N_STATES || s->events_at_instant < 0) return false;
     if (s->dense_valid && !(s->h_dense > 0)) return false;
     return true;

@@ -13,7 +13,7 @@
 #include "model.h"
 #include "solver.h"
 
-#define FMUSTATE_FORMAT_VERSION 1u
+#define FMUSTATE_FORMAT_VERSION 2u /* 2: the solver's sensitivities */
 
 /* What an instance owns apart from its name, callbacks and API state. */
 typedef struct {

@@ -18,6 +18,7 @@
 #define VR_tolerance 9
 #define VR_v_eps 10
 #define VR_N 11
+#define VR_sensitivities 12
 #define VR_X 30
 #define VR_V 31
 #define VR_W_friction 32
@@ -25,6 +26,7 @@
 #define VR_der_W_actuator 34
 #define VR_W_external 35
 #define VR_der_W_external 36
+#define VR_grazing_switches 37
 
 /* indexed variables: phi0[i] = VR_PHI0_BASE + i, eta[j] = VR_ETA_BASE + j,
  * module[i].field = VR_MODULE_STRIDE * i + MF_field (i, j from 1) */
@@ -33,6 +35,7 @@
 #define VR_MODULE_STRIDE 10000
 #define VR_F_EXT_BASE 3000
 #define VR_DELTA_OMEGA_BASE 4000
+#define VR_SENSITIVITY_BASE 1000000 /* sensitivity[k] = base + k */
 #define MF_x 1
 #define MF_v 2
 #define MF_mode 3
@@ -60,6 +63,7 @@
 #define START_g 10.0
 #define START_tolerance 1e-08
 #define START_v_eps 1e-10
+#define START_sensitivities 0
 #define START_phi0 0.0
 
 /* continuous-state vector, in this order */

@@ -19,6 +19,7 @@ void model_default_parameters(Parameters *p) {
     p->g = START_g;
     p->tolerance = START_tolerance;
     p->v_eps = START_v_eps;
+    p->sensitivities = START_sensitivities;
     p->tolerance_set = false;
 }
 
@@ -57,6 +58,8 @@ bool model_check_parameters(const Parameters *p, char *msg, size_t len) {
     if (!(p->tolerance > 0 && p->tolerance < 1))
         return bad(msg, len, "tolerance", p->tolerance, "must be in (0, 1)");
     if (!(p->v_eps > 0)) return bad(msg, len, "v_eps", p->v_eps, "must be > 0");
+    if (p->sensitivities != 0 && p->sensitivities != 1)
+        return bad(msg, len, "sensitivities", p->sensitivities, "must be 0 or 1");
     /* f_plus = f_minus = 0 is a frictionless plane: legal (the modules never stick
      * unless F is exactly 0) */
     return true;
@@ -294,6 +297,7 @@ void model_initialize(Model *model, double t0) {
         model->y[ITH(i)] = model->absolute_phase ? model->p.omega * t0 + model->p.phi0[i] : 0.0;
     }
     model->inputs_changed = false;
+    model->grazing_switches = 0;
     update_inputs_zero(model);
     double F[N_MODULES];
     model_forces(model, 0.0, model->y, F);
@@ -435,6 +439,23 @@ void model_derivatives_directional(const Model *model_in, const double *dy, cons
     ddy[IWE] = dP_ext;
 }
 
+void model_sensitivity_jacobian(const Model *model, double *A) {
+    const Parameters *p = &model->p;
+    const double Mt = p->M + p->m;
+    double seed[N_STATES] = {0}, Fs[N_MODULES];
+    memset(A, 0, sizeof(double) * N_SENS * N_SENS);
+    for (int j = 0; j < N_MODULES; j++) {
+        /* the springs are linear: the forces of a unit seed in x_j are their column j */
+        seed[IX(j)] = 1.0;
+        spring_forces(p, seed, Fs);
+        seed[IX(j)] = 0.0;
+        for (int i = 0; i < N_MODULES; i++)
+            if (model->mode[i] != MODE_STUCK) A[IV(i) * N_SENS + IX(j)] = Fs[i] / Mt;
+    }
+    for (int i = 0; i < N_MODULES; i++)
+        if (model->mode[i] != MODE_STUCK) A[IX(i) * N_SENS + IV(i)] = 1.0;
+}
+
 int model_state_index(unsigned vr, bool derivative) {
     if (vr == (derivative ? VR_der_W_actuator : VR_W_actuator)) return IW;
     if (vr == (derivative ? VR_der_W_external : VR_W_external)) return IWE;
@@ -534,7 +555,8 @@ bool model_variable_name(unsigned vr, char *buf, size_t len) {
         {VR_f_minus, "f_minus"}, {VR_g, "g"}, {VR_tolerance, "tolerance"}, {VR_v_eps, "v_eps"}, {VR_N, "N"},
         {VR_X, "X"}, {VR_V, "V"}, {VR_W_friction, "W_friction"}, {VR_W_actuator, "W_actuator"},
         {VR_der_W_actuator, "der(W_actuator)"}, {VR_W_external, "W_external"},
-        {VR_der_W_external, "der(W_external)"},
+        {VR_der_W_external, "der(W_external)"}, {VR_sensitivities, "sensitivities"},
+        {VR_grazing_switches, "grazing_switches"},
     };
     for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++)
         if (scalars[k].vr == vr) {
@@ -555,6 +577,10 @@ bool model_variable_name(unsigned vr, char *buf, size_t len) {
     }
     if (vr > VR_DELTA_OMEGA_BASE && vr <= VR_DELTA_OMEGA_BASE + N_MODULES) {
         snprintf(buf, len, "delta_omega[%u]", vr - VR_DELTA_OMEGA_BASE);
+        return true;
+    }
+    if (vr > VR_SENSITIVITY_BASE && vr <= VR_SENSITIVITY_BASE + N_SENS * N_SENS) {
+        snprintf(buf, len, "sensitivity[%u]", vr - VR_SENSITIVITY_BASE);
         return true;
     }
     unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
@@ -616,6 +642,8 @@ VarStatus model_get_real(const Model *model, const Outputs *o, unsigned vr, doub
 VarStatus model_get_integer(const Model *model, unsigned vr, int *value) {
     unsigned i = vr / VR_MODULE_STRIDE, f = vr % VR_MODULE_STRIDE;
     if (vr == VR_N) *value = N_MODULES;
+    else if (vr == VR_sensitivities) *value = model->p.sensitivities;
+    else if (vr == VR_grazing_switches) *value = model->grazing_switches;
     else if (i >= 1 && i <= N_MODULES && f == MF_mode) *value = model->mode[i - 1];
     else if (i >= 1 && i <= N_MODULES && f == MF_switches) *value = model->switches[i - 1];
     else return VAR_UNKNOWN;
@@ -664,8 +692,9 @@ VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase
         Outputs o;
         if (!model_variable_name(vr, name, sizeof name)) return VAR_UNKNOWN;
         memset(&o, 0, sizeof o);
-        if (model_get_real(model, &o, vr, &dummy) != VAR_OK) return VAR_UNKNOWN; /* not a Real */
-        snprintf(msg, len, "%s is not settable: it is computed by the FMU", name);
+        bool sensitivity = vr > VR_SENSITIVITY_BASE && vr <= VR_SENSITIVITY_BASE + N_SENS * N_SENS;
+        if (!sensitivity && model_get_real(model, &o, vr, &dummy) != VAR_OK) return VAR_UNKNOWN; /* not a Real */
+        snprintf(msg, len, "%s is not settable: it is computed by the FMU%s", name, sensitivity ? "'s solver" : "");
         return VAR_NOT_SETTABLE;
     }
     model_variable_name(vr, name, sizeof name);
@@ -684,6 +713,27 @@ VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase
         return VAR_INVALID;
     }
     if (vr == VR_tolerance) model->p.tolerance_set = true;
+    return VAR_OK;
+}
+
+VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase, char *msg, size_t len) {
+    char name[48];
+    if (vr != VR_sensitivities) {
+        int dummy;
+        if (model_get_integer(model, vr, &dummy) != VAR_OK) return VAR_UNKNOWN;
+        model_variable_name(vr, name, sizeof name);
+        snprintf(msg, len, "%s is not settable", name);
+        return VAR_NOT_SETTABLE;
+    }
+    if (phase != SET_BEFORE_INIT) {
+        snprintf(msg, len, "sensitivities can only be set before initialization");
+        return VAR_NOT_SETTABLE;
+    }
+    if (value != 0 && value != 1) {
+        snprintf(msg, len, "invalid value %d for sensitivities: must be 0 or 1", value);
+        return VAR_INVALID;
+    }
+    model->p.sensitivities = value;
     return VAR_OK;
 }
 

@@ -38,6 +38,14 @@
 #error "state order: x, v, W_actuator first, then the input-driven states"
 #endif
 
+/* Sensitivities (co-simulation with the parameter sensitivities = 1) are those of
+ * the first N_SENS states, the positions and velocities: within one mode
+ * combination their homogeneous dynamics is linear with a constant matrix. */
+#define N_SENS (2 * N_MODULES)
+#if IX(0) != 0 || IV(0) != N_MODULES
+#error "state order: positions, then velocities (the sensitivity block)"
+#endif
+
 typedef enum { MODE_BACKWARD = -1, MODE_STUCK = 0, MODE_FORWARD = 1 } Mode;
 
 typedef struct {
@@ -45,6 +53,7 @@ typedef struct {
     double f_plus, f_minus, g;
     double tolerance; /* relative tolerance of the co-simulation solver */
     double v_eps;     /* velocity margin of the rest-arrival indicators */
+    int sensitivities; /* 1: the co-simulation solver carries d y / d y(t_start) (solver.h) */
     bool tolerance_set; /* set explicitly: the experiment's tolerance must not override it */
 } Parameters;
 
@@ -65,6 +74,7 @@ typedef struct {
     /* Discrete state of the automaton and bookkeeping for exact outputs. */
     int mode[N_MODULES];
     int switches[N_MODULES];
+    int grazing_switches;              /* counted by the co-simulation solver (sensitivities) */
     double stuck_since[N_MODULES];     /* time the current stuck phase began */
     double time_stuck_done[N_MODULES]; /* stuck time of finished phases      */
     double slide_x0[N_MODULES];        /* position where the current slide began */
@@ -156,6 +166,12 @@ int model_update_modes(Model *model, double tau, double *y, bool *y_changed);
 void model_derivatives_directional(const Model *model, const double *dy, const double *dF_ext,
                                    const double *ddelta_omega, double *ddy);
 
+/* d f / d y of the positions and velocities (rows and columns 0..N_SENS-1,
+ * row-major) for the current modes: constant within a mode combination, since
+ * springs, drive and loads enter the accelerations linearly or not through y.
+ * A stuck module's rows are 0 (x_i and v_i do not move). */
+void model_sensitivity_jacobian(const Model *model, double *A);
+
 /* Index in the state vector of the state with value reference vr (or of the
  * state whose derivative has value reference vr, with derivative = true); -1 if none. */
 int model_state_index(unsigned vr, bool derivative);
@@ -197,6 +213,9 @@ typedef enum { SET_BEFORE_INIT, SET_AT_EVENT, SET_CONTINUOUS } SetPhase;
  * initialization, inputs always.  A refused value leaves the model unchanged
  * and explains itself in msg. */
 VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase, char *msg, size_t len);
+
+/* Set Integer parameter vr (sensitivities) before initialization. */
+VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase, char *msg, size_t len);
 
 /* First time derivative of an input for the next communication step (order 1 only). */
 VarStatus model_set_input_derivative(Model *model, unsigned vr, int order, double value, char *msg, size_t len);

@@ -30,6 +30,10 @@ __asm__(".symver pow,pow@GLIBC_2.2.5");
 #define MAX_EVENTS_PER_PERIOD 2000
 #endif
 #define ROOT_MAX_ITER 200
+/* A switch grazes when the deceleration of an arriving module, or the rate of
+ * the stick indicator of a leaving one, is below this share of the friction
+ * scale: its saltation matrix is then unbounded and is not divided through. */
+#define GRAZE_TOL 1e-7
 
 static const double
     c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9,
@@ -63,6 +67,120 @@ static double max_step(const Model *model, double t_end) {
     return TWO_PI / w / 8.0;
 }
 
+/* ---- sensitivities (parameter sensitivities = 1) ------------------------- */
+
+/* S1 = exp(A h) S0 (S1 may be S0) by the Taylor series applied to S0, over A's
+ * nonzeros only; the terms stop where ||A h||^n / n! < 1e-17, and a long h
+ * (||A h|| > 2) is split into pieces.  Exact to round-off, not to tolerance. */
+static void sens_propagate(const double *A, double h, const double *S0, double *S1) {
+    double term[N_SENS * N_SENS], next[N_SENS * N_SENS], x = 0.0;
+    for (int c = 0; c < N_SENS; c++) {
+        double col = 0.0;
+        for (int r = 0; r < N_SENS; r++) col += fabs(A[r * N_SENS + c]);
+        if (col > x) x = col;
+    }
+    x *= fabs(h);
+    memmove(S1, S0, sizeof term);
+    if (!(x > 0.0)) return;
+    double pieces = x > 2.0 ? ceil(x / 2.0) : 1.0;
+    if (!(pieces <= 1e6)) { /* beyond any step the solver takes: no sensitivity */
+        for (int k = 0; k < N_SENS * N_SENS; k++) S1[k] = NAN;
+        return;
+    }
+    double hp = h / pieces, xp = x / pieces, bound = 1.0;
+    int n = 0;
+    while (bound > 1e-17 && n < 60) {
+        n++;
+        bound *= xp / n;
+    }
+    for (double piece = 0; piece < pieces; piece++) {
+        double *t = term, *u = next;
+        memcpy(t, S1, sizeof term);
+        for (int k = 1; k <= n; k++) {
+            double f = hp / k;
+            for (int r = 0; r < N_SENS; r++) {
+                double *ur = u + r * N_SENS;
+                for (int c = 0; c < N_SENS; c++) ur[c] = 0.0;
+                for (int j = 0; j < N_SENS; j++) {
+                    double a = A[r * N_SENS + j];
+                    if (a == 0.0) continue;
+                    a *= f;
+                    const double *tj = t + j * N_SENS;
+                    for (int c = 0; c < N_SENS; c++) ur[c] += a * tj[c];
+                }
+            }
+            for (int q = 0; q < N_SENS * N_SENS; q++) S1[q] += u[q];
+            double *w = t;
+            t = u;
+            u = w;
+        }
+    }
+}
+
+/* S = I at the end of initialization, except that a module stuck there forgets
+ * a perturbation of its v_i at once (it slides a moment and sticks again). */
+static void sens_start(Solver *s, const Model *model) {
+    for (int r = 0; r < N_SENS; r++)
+        for (int c = 0; c < N_SENS; c++) s->S[r * N_SENS + c] = r == c ? 1.0 : 0.0;
+    for (int i = 0; i < N_MODULES; i++)
+        if (model->mode[i] == MODE_STUCK) s->S[IV(i) * N_SENS + IV(i)] = 0.0;
+    memcpy(s->S_prev, s->S, sizeof s->S);
+    memcpy(s->S_out, s->S, sizeof s->S);
+}
+
+/* What a switch's saltation needs from before it: modes, derivatives (the
+ * accelerations a-), indicator rates and velocities at the event state. */
+typedef struct {
+    int mode[N_MODULES];
+    double f[N_STATES], dz[N_EVENT_INDICATORS];
+} SensEvent;
+
+static void sens_before(const Model *model, double tau, const double *y, SensEvent *e) {
+    memcpy(e->mode, model->mode, sizeof e->mode);
+    model_derivatives(model, tau, y, e->f);
+    model_event_indicator_rates(model, tau, y, e->dz);
+}
+
+/* The saltation matrices of SPEC section 9, module by module (simultaneous
+ * switches of different modules act on different rows): stuck -> sliding I;
+ * sliding -> stuck I - e e^T on v_i; a direct reversal I + (a+/a- - 1) e e^T.
+ * Each grazing switch is counted; a reversal that grazes is not divided by a-. */
+static void sens_switch(Solver *s, Model *model, double tau, const SensEvent *e, const double *y_before) {
+    const Parameters *p = &model->p;
+    const double Mt = p->M + p->m, F_scale = fmax(model_F_plus(p), model_F_minus(p));
+    const double a_tol = GRAZE_TOL * F_scale / Mt, rate_tol = GRAZE_TOL * F_scale * sqrt(p->c / Mt);
+    double f1[N_STATES];
+    model_derivatives(model, tau, s->y, f1);
+    for (int i = 0; i < N_MODULES; i++) {
+        int old = e->mode[i], now = model->mode[i];
+        double *row = s->S + IV(i) * N_SENS;
+        if (old == now) {
+            /* a slide restarted at rest, past it but driven the same way: only at grazing */
+            if (old != MODE_STUCK && old * y_before[IV(i)] < 0) model->grazing_switches++;
+            continue;
+        }
+        if (old == MODE_STUCK) {
+            if (!(fabs(e->dz[2 * i]) > rate_tol)) model->grazing_switches++;
+            continue;
+        }
+        double a_minus = e->f[IV(i)];
+        bool grazing = !(fabs(a_minus) > a_tol);
+        if (grazing) model->grazing_switches++;
+        if (now == MODE_STUCK) {
+            for (int c = 0; c < N_SENS; c++) row[c] = 0.0;
+        } else if (!grazing) {
+            double ratio = f1[IV(i)] / a_minus;
+            for (int c = 0; c < N_SENS; c++) row[c] *= ratio;
+        }
+    }
+}
+
+bool solver_get_real(const Solver *s, unsigned vr, double *value) {
+    if (!(vr > VR_SENSITIVITY_BASE && vr <= VR_SENSITIVITY_BASE + N_SENS * N_SENS)) return false;
+    *value = s->S_out[vr - VR_SENSITIVITY_BASE - 1];
+    return true;
+}
+
 void solver_start(Solver *s, Model *model, double t0) {
     memset(s, 0, sizeof *s);
     s->t = t0;
@@ -71,6 +189,7 @@ void solver_start(Solver *s, Model *model, double t0) {
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
     s->window_t0 = t0;
+    if (model->p.sensitivities) sens_start(s, model);
 }
 
 /* New inputs at the communication point model->time: the trajectory the
@@ -80,6 +199,7 @@ static void restart(Solver *s, Model *model) {
     memcpy(s->y, model->y, sizeof s->y);
     model_apply_input_jumps(model, model->time, s->y);
     memcpy(model->y, s->y, sizeof s->y);
+    memcpy(s->S, s->S_out, sizeof s->S); /* S at the point served (input jumps keep it) */
     s->t = s->t_prev = model->time;
     s->k1_valid = false;
     s->dense_valid = false;
@@ -173,7 +293,14 @@ static double find_event(const Solver *s, const Model *model, const double *z0) 
 static bool handle_event(Solver *s, Model *model, double base, double tau, char *msg, size_t len) {
     bool y_changed;
     model_set_time_base(model, base);
+    SensEvent before;
+    double y_before[N_STATES];
+    if (model->p.sensitivities) {
+        sens_before(model, tau, s->y, &before);
+        memcpy(y_before, s->y, sizeof y_before);
+    }
     model_update_modes(model, tau, s->y, &y_changed);
+    if (model->p.sensitivities) sens_switch(s, model, tau, &before, y_before);
     s->event_pending = false;
     s->k1_valid = false;
     s->events++;
@@ -227,6 +354,7 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
         model_derivatives(model, 0.0, s->y, s->k1);
         s->k1_valid = true;
     }
+    if (model->p.sensitivities) model_sensitivity_jacobian(model, s->A); /* the step's modes */
 
     /* With every input 0 the input-driven states have derivative exactly 0:
      * leave them out of the stages (they keep their values; the result is the
@@ -312,6 +440,10 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             memcpy(s->k1, k7, sizeof k7); /* first same as last */
             s->t = s->t_prev + h;
         }
+        if (model->p.sensitivities) {
+            memcpy(s->S_prev, s->S, sizeof s->S);
+            sens_propagate(s->A, theta >= 0 ? s->event_tau : h, s->S_prev, s->S);
+        }
         return true;
     }
 }
@@ -334,6 +466,7 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
             if (stop_at_event) {
                 /* return early: the importer switches the modes in its event mode */
                 memcpy(model->y, s->y, sizeof s->y);
+                memcpy(s->S_out, s->S, sizeof s->S);
                 model->time = s->t;
                 model_hold_inputs(model, s->t);
                 *stopped = true;
@@ -352,6 +485,10 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
     } else {
         /* t_prev <= t_end < t: serve the communication point from the dense output */
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
+    }
+    if (model->p.sensitivities) {
+        if (s->t == t_end) memcpy(s->S_out, s->S, sizeof s->S);
+        else sens_propagate(s->A, t_end - s->t_prev, s->S_prev, s->S_out);
     }
     model->time = t_end;
     model_hold_inputs(model, t_end);
@@ -375,5 +512,6 @@ bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, 
     if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
     *y_changed = memcmp(y0, s->y, sizeof y0) != 0;
     memcpy(model->y, s->y, sizeof s->y);
+    memcpy(s->S_out, s->S, sizeof s->S);
     return true;
 }

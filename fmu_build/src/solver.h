@@ -36,6 +36,17 @@ typedef struct {
     int window_switches[N_MODULES];
 
     long steps, rejected, events;
+
+    /* Sensitivities, with the parameter sensitivities = 1 (SPEC section 9): the
+     * matrix S = d y(t) / d y(t_start) of the positions and velocities (N_SENS,
+     * row-major), t_start the end of initialization.  Within a step the modes are
+     * fixed and S' = A S with A constant, so S(t_prev + tau) = exp(A tau) S(t_prev)
+     * exactly; each switch multiplies S by its saltation matrix.  The trajectory
+     * (steps, events, y) is the same bit for bit with or without them. */
+    double S[N_SENS * N_SENS];      /* at t */
+    double S_prev[N_SENS * N_SENS]; /* at t_prev: the dense output's start */
+    double A[N_SENS * N_SENS];      /* model_sensitivity_jacobian of the last step's modes */
+    double S_out[N_SENS * N_SENS];  /* at the communication point model->time */
 } Solver;
 
 void solver_start(Solver *s, Model *model, double t0);
@@ -48,6 +59,10 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
  * *event is true and model->time/model->y are the switching instant and the
  * state there, before the switch (FMI 3 early return). */
 bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len);
+
+/* sensitivity[k] (value reference VR_SENSITIVITY_BASE + k) at the communication
+ * point: S_out; 0 unless sensitivities = 1 in co-simulation.  False if vr is not one. */
+bool solver_get_real(const Solver *s, unsigned vr, double *value);
 
 /* Apply the switch an early return stopped at (FMI 3 event mode). */
 bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len);

@@ -100,7 +100,8 @@ class FMUDriver:
             raise FMUError(f"{what}: {detail}") from None
 
     def start(self, values: dict[str, float], start_time: float = 0.0) -> None:
-        """Reset the instance, set start values by name and initialize."""
+        """Reset the instance, set start values by name (Reals, and Integer parameters
+        such as sensitivities) and initialize."""
         self.messages.clear()
         if not self._fresh:
             self._call("fmi2Reset", self._fmu.reset)
@@ -108,9 +109,13 @@ class FMUDriver:
         unknown = [n for n in values if n not in self.vr]
         if unknown:
             raise KeyError(f"unknown FMU variable(s): {', '.join(unknown)}")
-        names = list(values)
+        names = [n for n in values if self.types[n] != "Integer"]
         self._call("setting start values", self._fmu.setReal, [self.vr[n] for n in names],
                    [float(values[n]) for n in names])
+        ints = [n for n in values if self.types[n] == "Integer"]   # e.g. sensitivities
+        if ints:
+            self._call("setting Integer parameters", self._fmu.setInteger, [self.vr[n] for n in ints],
+                       [int(values[n]) for n in ints])
         self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time)
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
         self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
