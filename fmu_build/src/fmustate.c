@@ -84,13 +84,14 @@ static bool payload_valid(const unsigned char *p) {
     char unused[8];
     if (!model_check_parameters(&m->p, unused, sizeof unused) && c.initialized) return false;
     if (!isfinite(m->time) || !isfinite(m->t_base) || !isfinite(c.start_time) || !isfinite(s->t)) return false;
+    if (!isfinite(s->t_seg)) return false;
     for (int i = 0; i < N_STATES; i++)
         if (!isfinite(m->y[i]) || !isfinite(s->y[i])) return false;
     for (int i = 0; i < N_MODULES; i++)
         if (m->mode[i] < MODE_BACKWARD || m->mode[i] > MODE_FORWARD || m->switches[i] < 0) return false;
     if (m->grazing_switches < 0) return false;
     /* the sensitivities: each matrix finite (NaN would pass silently into every output) */
-    const double *mats[] = {s->S, s->S_prev, s->A, s->S_out};
+    const double *mats[] = {s->S_seg, s->S_out};
     for (size_t k = 0; k < sizeof mats / sizeof mats[0]; k++)
         for (int q = 0; q < N_SENS * N_SENS; q++)
             if (!isfinite(mats[k][q])) return false;

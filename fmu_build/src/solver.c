@@ -69,63 +69,83 @@ static double max_step(const Model *model, double t_end) {
 
 /* ---- sensitivities (parameter sensitivities = 1) ------------------------- */
 
-/* S1 = exp(A h) S0 (S1 may be S0) by the Taylor series applied to S0, over A's
- * nonzeros only; the terms stop where ||A h||^n / n! < 1e-17, and a long h
- * (||A h|| > 2) is split into pieces.  Exact to round-off, not to tolerance. */
-static void sens_propagate(const double *A, double h, const double *S0, double *S1) {
-    double term[N_SENS * N_SENS], next[N_SENS * N_SENS], x = 0.0;
+/* S1 = exp(A tau) S0 for the current modes' A (S1 may be S0): the Taylor series
+ * of exp(A tau / 2^q) with ||A tau / 2^q|| <= 1/2, in Horner form over A's
+ * nonzeros, to a remainder below 1e-17, then squared q times.  Exact to
+ * round-off, not to the step tolerance. */
+static void sens_exp(const Model *model, double tau, const double *S0, double *S1) {
+    double A[N_SENS * N_SENS], E[N_SENS * N_SENS], T[N_SENS * N_SENS], x = 0.0;
+    model_sensitivity_jacobian(model, A);
     for (int c = 0; c < N_SENS; c++) {
         double col = 0.0;
         for (int r = 0; r < N_SENS; r++) col += fabs(A[r * N_SENS + c]);
         if (col > x) x = col;
     }
-    x *= fabs(h);
-    memmove(S1, S0, sizeof term);
-    if (!(x > 0.0)) return;
-    double pieces = x > 2.0 ? ceil(x / 2.0) : 1.0;
-    if (!(pieces <= 1e6)) { /* beyond any step the solver takes: no sensitivity */
-        for (int k = 0; k < N_SENS * N_SENS; k++) S1[k] = NAN;
+    x *= fabs(tau);
+    if (!(x > 0.0)) {
+        memmove(S1, S0, sizeof E);
         return;
     }
-    double hp = h / pieces, xp = x / pieces, bound = 1.0;
+    int q = 0;
+    while (x > 0.5 && q < 2000) {
+        x *= 0.5;
+        tau *= 0.5;
+        q++;
+    }
     int n = 0;
-    while (bound > 1e-17 && n < 60) {
+    for (double bound = 1.0; bound > 1e-17 && n < 40;) {
         n++;
-        bound *= xp / n;
+        bound *= x / n;
     }
-    for (double piece = 0; piece < pieces; piece++) {
-        double *t = term, *u = next;
-        memcpy(t, S1, sizeof term);
-        for (int k = 1; k <= n; k++) {
-            double f = hp / k;
-            for (int r = 0; r < N_SENS; r++) {
-                double *ur = u + r * N_SENS;
-                for (int c = 0; c < N_SENS; c++) ur[c] = 0.0;
-                for (int j = 0; j < N_SENS; j++) {
-                    double a = A[r * N_SENS + j];
-                    if (a == 0.0) continue;
-                    a *= f;
-                    const double *tj = t + j * N_SENS;
-                    for (int c = 0; c < N_SENS; c++) ur[c] += a * tj[c];
-                }
+    /* E = I + (A tau / n)(I + (A tau / (n - 1))(...)) */
+    for (int k = 0; k < N_SENS * N_SENS; k++) E[k] = k % (N_SENS + 1) == 0 ? 1.0 : 0.0;
+    for (int j = n; j >= 1; j--) {
+        double f = tau / j;
+        for (int r = 0; r < N_SENS; r++) {
+            double *tr = T + r * N_SENS;
+            for (int c = 0; c < N_SENS; c++) tr[c] = r == c ? 1.0 : 0.0;
+            for (int m = 0; m < N_SENS; m++) {
+                double a = A[r * N_SENS + m];
+                if (a == 0.0) continue;
+                a *= f;
+                const double *em = E + m * N_SENS;
+                for (int c = 0; c < N_SENS; c++) tr[c] += a * em[c];
             }
-            for (int q = 0; q < N_SENS * N_SENS; q++) S1[q] += u[q];
-            double *w = t;
-            t = u;
-            u = w;
         }
+        memcpy(E, T, sizeof E);
     }
+    for (int k = 0; k < q; k++) {
+        for (int r = 0; r < N_SENS; r++)
+            for (int c = 0; c < N_SENS; c++) {
+                double sum = 0.0;
+                for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * E[m * N_SENS + c];
+                T[r * N_SENS + c] = sum;
+            }
+        memcpy(E, T, sizeof E);
+    }
+    for (int r = 0; r < N_SENS; r++)
+        for (int c = 0; c < N_SENS; c++) {
+            double sum = 0.0;
+            for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * S0[m * N_SENS + c];
+            T[r * N_SENS + c] = sum;
+        }
+    memcpy(S1, T, sizeof T);
+}
+
+/* S at time t of the current segment (modes unchanged since t_seg). */
+static void sens_at(const Solver *s, const Model *model, double t, double *S) {
+    sens_exp(model, t - s->t_seg, s->S_seg, S);
 }
 
 /* S = I at the end of initialization, except that a module stuck there forgets
  * a perturbation of its v_i at once (it slides a moment and sticks again). */
-static void sens_start(Solver *s, const Model *model) {
+static void sens_start(Solver *s, const Model *model, double t0) {
     for (int r = 0; r < N_SENS; r++)
-        for (int c = 0; c < N_SENS; c++) s->S[r * N_SENS + c] = r == c ? 1.0 : 0.0;
+        for (int c = 0; c < N_SENS; c++) s->S_seg[r * N_SENS + c] = r == c ? 1.0 : 0.0;
     for (int i = 0; i < N_MODULES; i++)
-        if (model->mode[i] == MODE_STUCK) s->S[IV(i) * N_SENS + IV(i)] = 0.0;
-    memcpy(s->S_prev, s->S, sizeof s->S);
-    memcpy(s->S_out, s->S, sizeof s->S);
+        if (model->mode[i] == MODE_STUCK) s->S_seg[IV(i) * N_SENS + IV(i)] = 0.0;
+    s->t_seg = t0;
+    memcpy(s->S_out, s->S_seg, sizeof s->S_out);
 }
 
 /* What a switch's saltation needs from before it: modes, derivatives (the
@@ -135,7 +155,8 @@ typedef struct {
     double f[N_STATES], dz[N_EVENT_INDICATORS];
 } SensEvent;
 
-static void sens_before(const Model *model, double tau, const double *y, SensEvent *e) {
+static void sens_before(Solver *s, const Model *model, double tau, const double *y, SensEvent *e) {
+    sens_at(s, model, model->t_base + tau, s->S_seg); /* S just before the switch */
     memcpy(e->mode, model->mode, sizeof e->mode);
     model_derivatives(model, tau, y, e->f);
     model_event_indicator_rates(model, tau, y, e->dz);
@@ -146,6 +167,7 @@ static void sens_before(const Model *model, double tau, const double *y, SensEve
  * sliding -> stuck I - e e^T on v_i; a direct reversal I + (a+/a- - 1) e e^T.
  * Each grazing switch is counted; a reversal that grazes is not divided by a-. */
 static void sens_switch(Solver *s, Model *model, double tau, const SensEvent *e, const double *y_before) {
+    s->t_seg = model->t_base + tau;
     const Parameters *p = &model->p;
     const double Mt = p->M + p->m, F_scale = fmax(model_F_plus(p), model_F_minus(p));
     const double a_tol = GRAZE_TOL * F_scale / Mt, rate_tol = GRAZE_TOL * F_scale * sqrt(p->c / Mt);
@@ -153,7 +175,7 @@ static void sens_switch(Solver *s, Model *model, double tau, const SensEvent *e,
     model_derivatives(model, tau, s->y, f1);
     for (int i = 0; i < N_MODULES; i++) {
         int old = e->mode[i], now = model->mode[i];
-        double *row = s->S + IV(i) * N_SENS;
+        double *row = s->S_seg + IV(i) * N_SENS;
         if (old == now) {
             /* a slide restarted at rest, past it but driven the same way: only at grazing */
             if (old != MODE_STUCK && old * y_before[IV(i)] < 0) model->grazing_switches++;
@@ -189,7 +211,7 @@ void solver_start(Solver *s, Model *model, double t0) {
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
     s->window_t0 = t0;
-    if (model->p.sensitivities) sens_start(s, model);
+    if (model->p.sensitivities) sens_start(s, model, t0);
 }
 
 /* New inputs at the communication point model->time: the trajectory the
@@ -199,7 +221,8 @@ static void restart(Solver *s, Model *model) {
     memcpy(s->y, model->y, sizeof s->y);
     model_apply_input_jumps(model, model->time, s->y);
     memcpy(model->y, s->y, sizeof s->y);
-    memcpy(s->S, s->S_out, sizeof s->S); /* S at the point served (input jumps keep it) */
+    memcpy(s->S_seg, s->S_out, sizeof s->S_seg); /* S at the point served (input jumps keep it) */
+    s->t_seg = model->time;
     s->t = s->t_prev = model->time;
     s->k1_valid = false;
     s->dense_valid = false;
@@ -296,7 +319,7 @@ static bool handle_event(Solver *s, Model *model, double base, double tau, char 
     SensEvent before;
     double y_before[N_STATES];
     if (model->p.sensitivities) {
-        sens_before(model, tau, s->y, &before);
+        sens_before(s, model, tau, s->y, &before);
         memcpy(y_before, s->y, sizeof y_before);
     }
     model_update_modes(model, tau, s->y, &y_changed);
@@ -354,7 +377,6 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
         model_derivatives(model, 0.0, s->y, s->k1);
         s->k1_valid = true;
     }
-    if (model->p.sensitivities) model_sensitivity_jacobian(model, s->A); /* the step's modes */
 
     /* With every input 0 the input-driven states have derivative exactly 0:
      * leave them out of the stages (they keep their values; the result is the
@@ -440,10 +462,6 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
             memcpy(s->k1, k7, sizeof k7); /* first same as last */
             s->t = s->t_prev + h;
         }
-        if (model->p.sensitivities) {
-            memcpy(s->S_prev, s->S, sizeof s->S);
-            sens_propagate(s->A, theta >= 0 ? s->event_tau : h, s->S_prev, s->S);
-        }
         return true;
     }
 }
@@ -466,7 +484,7 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
             if (stop_at_event) {
                 /* return early: the importer switches the modes in its event mode */
                 memcpy(model->y, s->y, sizeof s->y);
-                memcpy(s->S_out, s->S, sizeof s->S);
+                if (model->p.sensitivities) sens_at(s, model, s->t, s->S_out);
                 model->time = s->t;
                 model_hold_inputs(model, s->t);
                 *stopped = true;
@@ -486,10 +504,7 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
         /* t_prev <= t_end < t: serve the communication point from the dense output */
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
     }
-    if (model->p.sensitivities) {
-        if (s->t == t_end) memcpy(s->S_out, s->S, sizeof s->S);
-        else sens_propagate(s->A, t_end - s->t_prev, s->S_prev, s->S_out);
-    }
+    if (model->p.sensitivities) sens_at(s, model, t_end, s->S_out);
     model->time = t_end;
     model_hold_inputs(model, t_end);
     return true;
@@ -512,6 +527,6 @@ bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, 
     if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
     *y_changed = memcmp(y0, s->y, sizeof y0) != 0;
     memcpy(model->y, s->y, sizeof s->y);
-    memcpy(s->S_out, s->S, sizeof s->S);
+    if (model->p.sensitivities) memcpy(s->S_out, s->S_seg, sizeof s->S_out);
     return true;
 }

@@ -39,13 +39,13 @@ typedef struct {
 
     /* Sensitivities, with the parameter sensitivities = 1 (SPEC section 9): the
      * matrix S = d y(t) / d y(t_start) of the positions and velocities (N_SENS,
-     * row-major), t_start the end of initialization.  Within a step the modes are
-     * fixed and S' = A S with A constant, so S(t_prev + tau) = exp(A tau) S(t_prev)
-     * exactly; each switch multiplies S by its saltation matrix.  The trajectory
-     * (steps, events, y) is the same bit for bit with or without them. */
-    double S[N_SENS * N_SENS];      /* at t */
-    double S_prev[N_SENS * N_SENS]; /* at t_prev: the dense output's start */
-    double A[N_SENS * N_SENS];      /* model_sensitivity_jacobian of the last step's modes */
+     * row-major), t_start the end of initialization.  Between two switches the
+     * modes are fixed and S' = A S with A constant, so S(t) = exp(A (t - t_seg))
+     * S(t_seg) exactly, t_seg the last switch; each switch multiplies S by its
+     * saltation matrix.  The trajectory (steps, events, y) is the same bit for
+     * bit with or without them. */
+    double S_seg[N_SENS * N_SENS];  /* at t_seg, after its switch */
+    double t_seg;
     double S_out[N_SENS * N_SENS];  /* at the communication point model->time */
 } Solver;
 
