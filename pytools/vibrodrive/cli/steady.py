@@ -25,8 +25,10 @@ def add_parser(sub):
 def run(args) -> int:
     fmu = driver_from(args)
     params = parameters_from(args, fmu.n_modules)
+    # shooting: with the orbit's switching pattern (the exact flow, computed for this point only)
+    extra = {"detail": True} if args.method == "shooting" else {}
     result = steady_state(params, t_settle=args.t_settle, periods=args.periods,
-                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu, method=args.method)
+                          tolerance=args.tolerance or DEFAULT_TOLERANCE, fmu=fmu, method=args.method, **extra)
     d = result.to_dict()
     if args.json:
         d["parameters"] = describe(params)

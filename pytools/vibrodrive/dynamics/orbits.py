@@ -8,13 +8,20 @@ state of period p T whose centre drifts at V_s = (X(pT) - X(0)) / (pT).
 * P itself is evaluated by the FMU's own numerics: one co-simulation run of p periods
   from start values module[i].x (chosen so that X(0) = 0) and module[i].v; the FMU picks
   each module's initial mode from the sign of v_i, and from F_i(0) when v_i = 0.
-* Its Jacobian (the monodromy matrix) is exact: within one mode combination the flow
-  is linear, so `LinearFlow` propagates the state and its sensitivity with matrix
-  exponentials of an augmented system (state, sin Omega t, cos Omega t, 1), locates
-  every switch on that exact solution, and multiplies the segment sensitivities with
-  the saltation matrices of SPEC section 9 (I for stuck -> sliding, I - e e^T for
-  sliding -> stuck, I + (a+/a- - 1) e e^T for a direct reversal).  Finite differences
-  of P appear only in the tests, as a cross-check.
+* Its Jacobian (the monodromy matrix) is exact, and comes with every evaluation of P:
+  the FMU's co-simulation solver, with its parameter sensitivities = 1, carries
+  S = d(x, v)(t) / d(x, v)(0) beside the state: within one mode combination the flow is
+  linear with a constant matrix A, so S advances by exp(A tau), and each switch
+  multiplies it by the saltation matrix of SPEC section 9 (I for stuck -> sliding,
+  I - e e^T for sliding -> stuck, I + (a+/a- - 1) e e^T for a direct reversal).  The map's
+  Jacobian in z is L S R (R: z -> positions with X = 0, L: positions -> stretches), so
+  Newton is a true Newton iteration at the cost of one FMU run per step.
+* `LinearFlow` is the independent exact construction in Python: it propagates the state
+  and its sensitivity with matrix exponentials of an augmented system (state,
+  sin Omega t, cos Omega t, 1), locates every switch on that exact solution and
+  multiplies the same saltation matrices.  It serves the switching pattern and the
+  switch events of an orbit (computed only when asked), the Jacobian of an FMU without
+  sensitivities, and the tests' cross-check (with finite differences of P).
 * A module stuck at the sampling instant has v_i = 0 whatever the perturbation: its row
   and column of the monodromy matrix vanish (a zero Floquet multiplier) and its v_i is
   not a coordinate of the map.  Newton therefore works on the sliding coordinates only:
@@ -23,7 +30,9 @@ state of period p T whose centre drifts at V_s = (X(pT) - X(0)) / (pT).
   (J - I)[U, U] dz_U = -r_U is solved (least squares if it is singular).
 * Grazing (a module arriving at rest with zero deceleration, or the force touching a
   stick threshold tangentially, grad h . f -> 0) is detected and labelled; no saltation
-  is divided through it.
+  is divided through it.  The FMU counts its grazing switches (grazing_switches), and an
+  orbit with one is not called stable; LinearFlow labels them with their times, and also
+  the indicators that touch zero without crossing (near-grazing).
 """
 from __future__ import annotations
 
@@ -468,6 +477,26 @@ def relative_state(x, v) -> np.ndarray:
     return np.array([x[1] - x[0], x[2] - x[1], v[0], v[1], v[2]], float)
 
 
+SENSITIVITY_OUTPUTS = [f"sensitivity[{k}]" for k in range(1, (2 * N_MODULES) ** 2 + 1)]
+
+
+def _z_maps() -> tuple[np.ndarray, np.ndarray]:
+    """R = d(x, v)/dz of `positions` (X = 0) and L = dz/d(x, v) of `relative_state`."""
+    n = N_MODULES
+    R = np.zeros((2 * n, N_Z))
+    for j in range(n - 1):
+        R[:, j] = [*positions(np.eye(N_Z)[j])[:n], *([0.0] * n)]
+    R[n:, n - 1:] = np.eye(n)
+    L = np.zeros((N_Z, 2 * n))
+    for j in range(n - 1):
+        L[j, j], L[j, j + 1] = -1.0, 1.0
+    L[n - 1:, n:] = np.eye(n)
+    return L, R
+
+
+Z_FROM_XV, XV_FROM_Z = _z_maps()
+
+
 @dataclass
 class MapValue:
     """One evaluation of P^p by the FMU."""
@@ -476,12 +505,17 @@ class MapValue:
     drift: float              # X(pT) - X(0)
     switches: tuple           # per module, in the p periods
     stuck_time: tuple
+    J: np.ndarray | None = None   # d z_end / d z (the FMU's sensitivities), None without them
+    grazing: int = 0              # grazing switches in the p periods (FMU, with sensitivities)
 
 
 class StroboscopicMap:
     """P^p: p excitation periods of the FMU from the relative state z at t = 0."""
 
-    def __init__(self, params: Dimensionless, periods: int = 1, tolerance: float = 1e-10, fmu=None):
+    def __init__(self, params: Dimensionless, periods: int = 1, tolerance: float = 1e-10, fmu=None,
+                 sensitivities: bool = True):
+        """sensitivities: each evaluation also returns the Jacobian J from the FMU's
+        solver (if the FMU offers it: an FMU without the parameter gives J = None)."""
         if int(periods) != periods or periods < 1:
             raise ValueError(f"periods must be an integer >= 1, got {periods}")
         self.params = params
@@ -490,22 +524,32 @@ class StroboscopicMap:
         self.fmu = fmu or driver()
         self.values = params.to_dimensional().fmu_values()
         self.values["tolerance"] = tolerance
+        self.sensitivities = bool(sensitivities) and "sensitivities" in self.fmu.vr
+        self._outputs = STATE_OUTPUTS + (["grazing_switches"] + SENSITIVITY_OUTPUTS if self.sensitivities else [])
+        self._read = self.fmu.reader(self._outputs)
         self.evaluations = 0
 
     def __call__(self, z) -> MapValue:
         vals = dict(self.values)
+        if self.sensitivities:
+            vals["sensitivities"] = 1
         for i, (x, v) in enumerate(zip(positions(z), z[2:5]), start=1):
             vals[f"module[{i}].x"] = x
             vals[f"module[{i}].v"] = float(v)
         self.fmu.start(vals)
         self.fmu.advance(self.duration)
-        g = self.fmu.get(STATE_OUTPUTS)
+        g = self._read()
         self.evaluations += 1
         n = N_MODULES
         x, v = g[1:1 + n], g[1 + n:1 + 2 * n]
+        J, grazing = None, 0
+        if self.sensitivities:
+            grazing = int(g[1 + 5 * n])
+            S = g[2 + 5 * n:].reshape(2 * n, 2 * n)
+            J = Z_FROM_XV @ S @ XV_FROM_Z
         return MapValue(relative_state(x, v), tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]),
                         float(g[0]), tuple(int(s) for s in g[1 + 3 * n:1 + 4 * n]),
-                        tuple(float(s) for s in g[1 + 4 * n:1 + 5 * n]))
+                        tuple(float(s) for s in g[1 + 4 * n:1 + 5 * n]), J, grazing)
 
     def from_rest(self, t: float, tolerance: float = 1e-6) -> np.ndarray:
         """The relative state after a settling run from rest to the whole period nearest t
@@ -520,7 +564,10 @@ class StroboscopicMap:
 
 @dataclass
 class PeriodicOrbit:
-    """A fixed point of the stroboscopic map P^p, as found by `shoot`."""
+    """A fixed point of the stroboscopic map P^p, as found by `shoot`.
+
+    The switching pattern and the switch events come from the exact LinearFlow solution
+    over the orbit, computed on first use (`exact`): shooting itself needs only the FMU."""
     params: Dimensionless
     z: np.ndarray                  # (eta_1, eta_2, v_1, v_2, v_3) at t = 0 mod pT
     modes: tuple                   # modes at the sampling instant
@@ -531,21 +578,44 @@ class PeriodicOrbit:
     iterations: int
     multipliers: np.ndarray        # eigenvalues of the monodromy matrix
     monodromy: np.ndarray
-    events: list                   # switches over the p periods (exact flow)
-    pattern: list                  # per module, e.g. "B->F@0.149 F->B@0.827"
     switches: tuple                # per module over the p periods (FMU)
     stuck_fraction: tuple          # per module, share of the orbit spent stuck (FMU)
     stuck_at_sampling: tuple       # modules (1-based) stuck at t = 0, zero multipliers
-    grazing: list                  # labelled grazing switches and near-grazing indicators
+    grazing: list                  # grazing switches: the FMU's count, or LinearFlow's labelled ones
     evaluations: int               # FMU runs spent (map evaluations and settling runs)
     start: str                     # where Newton started: "averaging", "given", "settled t=..."
     message: str = ""
+    jacobian: str = "fmu"          # source of the monodromy matrix: "fmu" or "linear flow"
+    _exact: Propagation | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def exact(self) -> Propagation:
+        """The exact mode-wise linear solution over the orbit (LinearFlow), on first use."""
+        if self._exact is None:
+            self._exact = LinearFlow(self.params).propagate(self.z, self.periods * self.params.period)
+        return self._exact
+
+    @property
+    def events(self) -> list:
+        """Switches over the p periods (exact flow)."""
+        return self.exact.events
+
+    @property
+    def pattern(self) -> list:
+        """Per module, e.g. "B->F@0.149 F->B@0.827" (exact flow)."""
+        return pattern(self.events, self.params.period, self.periods)
+
+    @property
+    def grazing_detail(self) -> list:
+        """Grazing switches with their times, and indicators touching zero without a
+        switch (near-grazing), from the exact flow."""
+        return _grazing_labels(self.exact, self.params.period)
 
     @property
     def stable(self) -> bool:
         """Asymptotically stable: every multiplier inside the unit circle by more than
         round-off (a multiplier 1 is neutral, e.g. k = 0 with all modules sliding forward
-        frictionless: a family of orbits with any V), and no grazing."""
+        frictionless: a family of orbits with any V), and no grazing switch."""
         return bool(len(self.multipliers) and np.abs(self.multipliers).max() < 1.0 - NEUTRAL
                     and not self.grazing)
 
@@ -553,19 +623,33 @@ class PeriodicOrbit:
     def V_s(self) -> float:
         return self.V
 
-    def to_dict(self) -> dict:
-        return {"V": self.V, "periods": self.periods, "converged": self.converged,
-                "residual": self.residual, "iterations": self.iterations,
-                "z": [float(x) for x in self.z], "modes": list(self.modes),
-                "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
-                "max_abs_multiplier": float(np.abs(self.multipliers).max()) if len(self.multipliers) else None,
-                "stable": self.stable, "pattern": self.pattern, "switches": list(self.switches),
-                "stuck_fraction": list(self.stuck_fraction),
-                "stuck_at_sampling": list(self.stuck_at_sampling),
-                "grazing": self.grazing, "evaluations": self.evaluations, "start": self.start,
-                "message": self.message,
-                "params": {"eps": self.params.eps, "beta": self.params.beta, "Omega": self.params.Omega,
-                           "k": self.params.k, "phi": list(self.params.phi)}}
+    def to_dict(self, detail: bool = True) -> dict:
+        """detail: with the switching pattern and the labelled grazing of the exact flow
+        (a LinearFlow propagation, about a millisecond); without, only what the FMU gave."""
+        d = {"V": self.V, "periods": self.periods, "converged": self.converged,
+             "residual": self.residual, "iterations": self.iterations,
+             "z": [float(x) for x in self.z], "modes": list(self.modes),
+             "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+             "max_abs_multiplier": float(np.abs(self.multipliers).max()) if len(self.multipliers) else None,
+             "stable": self.stable, "switches": list(self.switches),
+             "stuck_fraction": list(self.stuck_fraction),
+             "stuck_at_sampling": list(self.stuck_at_sampling),
+             "grazing": self.grazing, "evaluations": self.evaluations, "start": self.start,
+             "message": self.message, "jacobian": self.jacobian,
+             "params": {"eps": self.params.eps, "beta": self.params.beta, "Omega": self.params.Omega,
+                        "k": self.params.k, "phi": list(self.params.phi)}}
+        if detail:
+            d["pattern"] = self.pattern
+            d["grazing_detail"] = self.grazing_detail
+        return d
+
+
+def _grazing_labels(prop: Propagation, T: float) -> list:
+    out = [{"t_over_T": ev.t / T, "modules": [m + 1 for m in ev.modules],
+            "kind": "switch", "rate": list(ev.rate)} for ev in prop.events if ev.grazing]
+    out += [{"t_over_T": t / T, "indicator": int(m), "kind": "near", "min_h": h}
+            for t, m, h in prop.near_grazing]
+    return out
 
 
 def averaging_guess(params: Dimensionless):
@@ -581,26 +665,36 @@ def averaging_guess(params: Dimensionless):
     return np.array([float(e1), float(e2), *(s.V + np.asarray(C, float))])
 
 
-def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter, J0=None):
+def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None):
     """Newton on the sliding coordinates with FMU residuals and exact Jacobians.
 
-    Returns (z, map value at z, propagation whose J is at z or nearby, iterations, ok)."""
+    With the FMU's sensitivities every evaluation of the map brings the exact Jacobian at
+    its point: a true Newton step per FMU run.  Without them (an FMU lacking the
+    parameter, or pmap.sensitivities off) the Jacobian comes from `flow()` (a LinearFlow,
+    made on first use), exact when convergence is slow, Broyden's update in between
+    (J0: a Jacobian to start with).
+
+    Returns (z, map value at z, a Jacobian J, the z where J was computed, iterations, ok)."""
     z = np.array(z, float)
     val = pmap(z)
     r = val.z - z
     nr = np.abs(r).max()
-    J_prop, J_at = None, None
+    J, J_at = None, None
     last_ratio = 0.0
     step = None
     A = None if J0 is None else np.asarray(J0, float) - np.eye(N_Z)
     for it in range(1, max_iter + 1):
         stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
+        if val.J is not None:
+            J, J_at = val.J, z.copy()
         if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
-            return z, val, J_prop, J_at, it - 1, True
-        if (J_prop is None and A is None) or last_ratio > RECOMPUTE_J:
+            return z, val, J, J_at, it - 1, True
+        if val.J is not None:
+            A = val.J - np.eye(N_Z)
+        elif (J is None and A is None) or last_ratio > RECOMPUTE_J:
             # the exact Jacobian; in between, Broyden's update keeps convergence superlinear
-            J_prop, J_at = flow.propagate(z, pmap.duration), z.copy()
-            A = J_prop.J - np.eye(N_Z)
+            J, J_at = flow().propagate(z, pmap.duration).J, z.copy()
+            A = J - np.eye(N_Z)
         elif step is not None:
             s, y = step
             A = A + np.outer(y - A @ s, s) / (s @ s)
@@ -626,18 +720,21 @@ def _newton(pmap: StroboscopicMap, flow: LinearFlow, z, tol, max_iter, J0=None):
                 break
             lam *= 0.5
         if not accepted:
-            return z, val, J_prop, J_at, it, False
+            return z, val, J, J_at, it, False
         last_ratio = nrn / nr if nr > 0 else 0.0
         step = (zn - z, rn - r)
         z, val, r, nr = zn, vn, rn, nrn
+    if val.J is not None:
+        J, J_at = val.J, z.copy()
     stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
     ok = nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end)
-    return z, val, J_prop, J_at, max_iter, ok
+    return z, val, J, J_at, max_iter, ok
 
 
 def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
           tolerance: float = 1e-10, settle_starts=(30.0, "averaging", 300.0, 1500.0), fmu=None,
-          flow: LinearFlow | None = None, stable_only: bool = False, J0=None) -> PeriodicOrbit:
+          flow: LinearFlow | None = None, stable_only: bool = False, J0=None,
+          sensitivities: bool = True) -> PeriodicOrbit:
     """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
 
     Starts from z0 if given, then from each of `settle_starts` in turn: the state after
@@ -647,16 +744,24 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     `tolerance`).
     stable_only: an orbit with a Floquet multiplier outside the unit circle does not end
     the search (the attractor is wanted, as a settling run would find it).
-    J0: a Jacobian to start Newton with (continuation passes its neighbour's monodromy
-    matrix); the exact one is computed when convergence is slow, and always at the end.
+    sensitivities: the Jacobians, and the monodromy matrix at the solution, from the FMU's
+    solver (each map evaluation brings its own); False, or an FMU without them: from
+    `flow` (LinearFlow), with Broyden updates started from J0 (continuation passes its
+    neighbour's monodromy matrix; J0 is not needed with the FMU's sensitivities).
 
     A module that the map leaves stuck at the sampling instant has v_i = 0 there for every
     nearby start, so its v_i is no coordinate of the map: Newton fixes it at 0 and solves
     for the remaining (sliding) coordinates; its zero Floquet multiplier is reported."""
     if not isinstance(params, Dimensionless):
         raise TypeError("shoot takes Dimensionless parameters")
-    pmap = StroboscopicMap(params, periods, tolerance, fmu)
-    flow = flow or LinearFlow(params)
+    pmap = StroboscopicMap(params, periods, tolerance, fmu, sensitivities=sensitivities)
+    flows = [flow]
+
+    def get_flow() -> LinearFlow:
+        if flows[0] is None:
+            flows[0] = LinearFlow(params)
+        return flows[0]
+
     tries = []
     if z0 is not None:
         tries.append(("given", lambda: np.asarray(z0, float)))
@@ -665,6 +770,13 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
             tries.append(("averaging", lambda: averaging_guess(params)))
         else:
             tries.append((f"settled t={t:g}", lambda t=t: pmap.from_rest(t)))
+
+    def exact_J(z, J, J_at):
+        """The monodromy matrix at z: the FMU's (it is at z), else LinearFlow's."""
+        if J is not None and J_at is not None and (pmap.sensitivities or np.abs(J_at - z).max() <= REUSE_J):
+            return J
+        return get_flow().propagate(z, pmap.duration).J
+
     out = None
     total_it = 0
     for label, make in tries:
@@ -672,54 +784,56 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         if z_start is None:
             continue
         try:
-            z, val, prop, J_at, it, ok = _newton(pmap, flow, z_start, tol, max_iter,
-                                                 J0 if label == "given" else None)
+            z, val, J, J_at, it, ok = _newton(pmap, get_flow, z_start, tol, max_iter,
+                                              J0 if label == "given" else None)
         except RuntimeError:
             continue
         total_it += it
-        out = (label, z, val, prop, J_at, ok)
+        out = (label, z, val, J, J_at, ok)
         if ok and stable_only:
-            if prop is None or J_at is None or np.abs(J_at - z).max() > REUSE_J:
-                prop, J_at = flow.propagate(z, pmap.duration), z.copy()
-                out = (label, z, val, prop, J_at, ok)
-            if np.abs(np.linalg.eigvals(prop.J)).max() >= 1.0 - NEUTRAL:
+            J, J_at = exact_J(z, J, J_at), z.copy()
+            out = (label, z, val, J, J_at, ok)
+            if np.abs(np.linalg.eigvals(J)).max() >= 1.0 - NEUTRAL or val.grazing:
                 continue
         if ok:
             break
     if out is None:
         raise RuntimeError("no start for Newton")
-    label, z, val, prop, J_at, ok = out
-    if prop is None or J_at is None or np.abs(J_at - z).max() > REUSE_J:
-        prop = flow.propagate(z, pmap.duration)
+    label, z, val, J, J_at, ok = out
+    J = exact_J(z, J, J_at)
     T_orbit = pmap.duration
-    J = prop.J
     mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
-    grazing = [{"t_over_T": ev.t / params.period, "modules": [m + 1 for m in ev.modules],
-                "kind": "switch", "rate": list(ev.rate)} for ev in prop.events if ev.grazing]
-    grazing += [{"t_over_T": t / params.period, "indicator": int(m), "kind": "near", "min_h": h}
-                for t, m, h in prop.near_grazing]
-    modes0 = flow.initial_modes(z)
+    exact = None
+    if pmap.sensitivities:
+        grazing = [{"kind": "switch", "count": int(val.grazing), "source": "FMU"}] if val.grazing else []
+    else:
+        exact = get_flow().propagate(z, pmap.duration)
+        grazing = _grazing_labels(exact, params.period)
+    modes0 = get_flow().initial_modes(z)
     msg = "converged" if ok else "Newton did not converge"
     return PeriodicOrbit(
         params=params, z=z, modes=modes0, periods=pmap.periods, V=val.drift / T_orbit,
         converged=bool(ok), residual=float(np.abs(val.z - z).max()), iterations=total_it,
-        multipliers=mult, monodromy=J, events=prop.events,
-        pattern=pattern(prop.events, params.period, pmap.periods), switches=val.switches,
+        multipliers=mult, monodromy=J, switches=val.switches,
         stuck_fraction=tuple(s / T_orbit for s in val.stuck_time),
         stuck_at_sampling=tuple(i + 1 for i in range(N_MODULES) if modes0[i] == 0),
-        grazing=grazing, evaluations=pmap.evaluations, start=label, message=msg)
+        grazing=grazing, evaluations=pmap.evaluations, start=label, message=msg,
+        jacobian="fmu" if pmap.sensitivities else "linear flow", _exact=exact)
 
 
 def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
                           tolerance: float = 1e-8, converge_rtol: float = 1e-3,
-                          converge_atol: float = 1e-5, fmu=None, max_multiplicity: int = 2):
-    """simulation.SteadyState of the stable periodic orbit (period T, else 2T, ...).
+                          converge_atol: float = 1e-5, fmu=None, max_multiplicity: int = 4,
+                          detail: bool = False):
+    """simulation.SteadyState of the stable periodic orbit of the smallest period pT,
+    p = 1, 2, ..., max_multiplicity (each tried only if the lower ones gave no stable one).
 
     The FMU runs at the settling run's tolerance (over one period its error in V_s is
     about 1e-8 at the default 1e-8; tests hold it to 1e-6 of long settling).  When no
     stable orbit is found, the settling measurement (t_settle, periods) is returned
-    with method "settling" and a message saying that shooting failed."""
+    with method "settling" and a message saying that shooting failed.
+    detail: the orbit's summary also carries its switching pattern (PeriodicOrbit.to_dict)."""
     nondim = params if isinstance(params, Dimensionless) else params.to_dimensionless()
     unit = None
     if isinstance(params, Dimensional):
@@ -739,7 +853,7 @@ def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
                 t0=0.0, t1=T, V_mps=orbit.V * unit if unit else None, method="shooting",
                 message=f"periodic orbit of period {orbit.periods}T (start: {orbit.start}, "
                         f"{orbit.evaluations} FMU runs, residual {orbit.residual:.1e})",
-                orbit=orbit.to_dict())
+                orbit=orbit.to_dict(detail=detail))
         why.append(f"period {p}T: " + ("unstable orbit" if orbit.converged else
                                        f"Newton did not converge (residual {orbit.residual:.1e})"))
     res = steady_state(params, t_settle=t_settle, periods=periods, tolerance=tolerance,

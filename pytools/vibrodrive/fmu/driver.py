@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real, fmi2ValueReference)
 
 from .. import resources
 from ..parameters import Dimensional, ParameterError
@@ -145,6 +145,29 @@ class FMUDriver:
         if ints:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
+
+    def reader(self, names: list[str]):
+        """A function of no arguments returning get(names): the value-reference and value
+        arrays are built once, for loops that read the same variables after every run."""
+        reals = [k for k, n in enumerate(names) if self.types[n] == "Real"]
+        ints = [k for k, n in enumerate(names) if self.types[n] == "Integer"]
+        vr_real = (fmi2ValueReference * len(reals))(*[self.vr[names[k]] for k in reals])
+        vr_int = (fmi2ValueReference * len(ints))(*[self.vr[names[k]] for k in ints])
+        real_values, int_values = (fmi2Real * len(reals))(), (fmi2Integer * len(ints))()
+        real_view, int_view = np.frombuffer(real_values, float), np.frombuffer(int_values, np.int32)
+
+        def read() -> np.ndarray:
+            out = np.empty(len(names))
+            if reals:
+                self._call("fmi2GetReal", self._fmu.fmi2GetReal, self._fmu.component, vr_real, len(reals),
+                           real_values)
+                out[reals] = real_view
+            if ints:
+                self._call("fmi2GetInteger", self._fmu.fmi2GetInteger, self._fmu.component, vr_int, len(ints),
+                           int_values)
+                out[ints] = int_view
+            return out
+        return read
 
     def set_inputs(self, values: dict[str, float], derivatives: dict[str, float] | None = None) -> None:
         """Set inputs (F_ext[i], delta_omega[i]) for the coming communication steps;
