@@ -96,8 +96,9 @@ def variables(n_modules: int) -> list[Variable]:
         Variable("N", 11, "number of modules in the chain", type="Integer", causality="local",
                  variability="constant", initial="exact", start=n_modules),
         Variable("sensitivities", 12, "1: the co-simulation solver also computes sensitivity[] and "
-                 "grazing_switches (0: off, the default; not used by Model Exchange or Modelica tools)",
-                 type="Integer", causality="parameter", variability="fixed", initial="exact", start=0,
+                 "grazing_switches (0: off, the default); set to 1 at a communication point, it restarts "
+                 "sensitivity[] there (not used by Model Exchange or Modelica tools)",
+                 type="Integer", causality="parameter", variability="tunable", initial="exact", start=0,
                  solver_only=True),
     ]
     vs += [param(f"phi0[{i}]", VR_PHI0_BASE + i, 0.0, "rad", "initial phase of each internal mass")
@@ -161,7 +162,8 @@ def variables(n_modules: int) -> list[Variable]:
     units = {(False, False): "1", (False, True): "s", (True, False): "1/s", (True, True): "1"}
     vs += [Variable(f"sensitivity[{k}]", VR_SENSITIVITY_BASE + k,
                     "co-simulation with sensitivities = 1: d y(t) / d y(t_start) of y = (module[i].x, "
-                    "module[i].v), row-major (0 otherwise)", causality="output", initial="calculated",
+                    "module[i].v), row-major, t_start the end of initialization or the communication point "
+                    "where sensitivities was last set to 1 (0 otherwise)", causality="output", initial="calculated",
                     unit=units[((k - 1) // n2 >= n_modules, (k - 1) % n2 >= n_modules)], solver_only=True)
            for k in range(1, n2 * n2 + 1)]
     return vs

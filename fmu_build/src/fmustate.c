@@ -71,6 +71,7 @@ static bool payload_valid(const unsigned char *p) {
         offsetof(Core, model) + offsetof(Model, inputs_changed),
         offsetof(Core, model) + offsetof(Model, absolute_phase),
         offsetof(Core, model) + offsetof(Model, inputs_zero),
+        offsetof(Core, model) + offsetof(Model, sensitivities_restart),
         offsetof(Core, solver) + offsetof(Solver, k1_valid),
         offsetof(Core, solver) + offsetof(Solver, dense_valid),
         offsetof(Core, solver) + offsetof(Solver, event_pending),

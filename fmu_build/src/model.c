@@ -298,6 +298,7 @@ void model_initialize(Model *model, double t0) {
     }
     model->inputs_changed = false;
     model->grazing_switches = 0;
+    model->sensitivities_restart = false;
     update_inputs_zero(model);
     double F[N_MODULES];
     model_forces(model, 0.0, model->y, F);
@@ -725,8 +726,8 @@ VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase
         snprintf(msg, len, "%s is not settable", name);
         return VAR_NOT_SETTABLE;
     }
-    if (phase != SET_BEFORE_INIT) {
-        snprintf(msg, len, "sensitivities can only be set before initialization");
+    if (phase == SET_CONTINUOUS) {
+        snprintf(msg, len, "sensitivities can only be set before initialization or at a communication point");
         return VAR_NOT_SETTABLE;
     }
     if (value != 0 && value != 1) {
@@ -734,6 +735,8 @@ VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase
         return VAR_INVALID;
     }
     model->p.sensitivities = value;
+    /* tunable: S restarts (= I) at the communication point, the solver's next advance */
+    if (phase == SET_AT_EVENT) model->sensitivities_restart = value == 1;
     return VAR_OK;
 }
 

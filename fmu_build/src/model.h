@@ -92,6 +92,7 @@ typedef struct {
     bool inputs_changed; /* since the solver last started: it must restart */
     bool absolute_phase; /* y[ITH(i)] is theta_i (Model Exchange), else its advance */
     bool inputs_zero;    /* every input and derivative is 0 (cached; false in Model Exchange) */
+    bool sensitivities_restart; /* sensitivities set to 1 at a communication point: S = I there */
 } Model;
 
 /* Parameters of the paper's example (SPEC section 1, g = 10). */
@@ -214,7 +215,8 @@ typedef enum { SET_BEFORE_INIT, SET_AT_EVENT, SET_CONTINUOUS } SetPhase;
  * and explains itself in msg. */
 VarStatus model_set_real(Model *model, unsigned vr, double value, SetPhase phase, char *msg, size_t len);
 
-/* Set Integer parameter vr (sensitivities) before initialization. */
+/* Set Integer parameter vr (sensitivities: before initialization, or at a
+ * communication point, where setting it to 1 restarts the sensitivities). */
 VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase, char *msg, size_t len);
 
 /* First time derivative of an input for the next communication step (order 1 only). */

@@ -469,6 +469,11 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
 static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, bool *stopped, char *msg,
                     size_t len) {
     if (model->inputs_changed) restart(s, model);
+    if (model->sensitivities_restart) {
+        /* sensitivities set to 1 here: S = d y / d y(now) from now on */
+        model->sensitivities_restart = false;
+        sens_start(s, model, model->time);
+    }
     s->h_max = max_step(model, t_end);
     *stopped = false;
     /* Steps below 1e-14 |t| fail (see step()); a t_end where even the largest

@@ -540,16 +540,39 @@ class StroboscopicMap:
         self.fmu.advance(self.duration)
         g = self._read()
         self.evaluations += 1
+        return self._value(g, np.zeros_like(g))
+
+    def _value(self, g, g0) -> MapValue:
+        """MapValue from the outputs g at the end and g0 at the start (cumulative ones differ)."""
         n = N_MODULES
         x, v = g[1:1 + n], g[1 + n:1 + 2 * n]
         J, grazing = None, 0
         if self.sensitivities:
-            grazing = int(g[1 + 5 * n])
+            grazing = int(g[1 + 5 * n] - g0[1 + 5 * n])
             S = g[2 + 5 * n:].reshape(2 * n, 2 * n)
             J = Z_FROM_XV @ S @ XV_FROM_Z
+        d = g - g0
         return MapValue(relative_state(x, v), tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]),
-                        float(g[0]), tuple(int(s) for s in g[1 + 3 * n:1 + 4 * n]),
-                        tuple(float(s) for s in g[1 + 4 * n:1 + 5 * n]), J, grazing)
+                        float(d[0]), tuple(int(round(s)) for s in d[1 + 3 * n:1 + 4 * n]),
+                        tuple(float(s) for s in d[1 + 4 * n:1 + 5 * n]), J, grazing)
+
+    def settle_and_map(self, t: float) -> tuple[np.ndarray, MapValue]:
+        """(from_rest(t), the map's value there) in one FMU run at the map's tolerance: from
+        rest to the whole period nearest t, then on over the map's duration with the
+        sensitivities restarted at its start.  (The FMU without sensitivities: two runs.)"""
+        if not self.sensitivities:
+            z = self.from_rest(t)
+            return z, self(z)
+        t0 = max(1, round(t / self.params.period)) * self.params.period
+        self.fmu.start(self.values)
+        self.fmu.advance(t0)
+        g0 = self._read()
+        self.fmu.set_tunable({"sensitivities": 1})
+        self.fmu.advance(t0 + self.duration)
+        g = self._read()
+        self.evaluations += 1
+        n = N_MODULES
+        return relative_state(g0[1:1 + n], g0[1 + n:1 + 2 * n]), self._value(g, g0)
 
     def from_rest(self, t: float, tolerance: float = 1e-6) -> np.ndarray:
         """The relative state after a settling run from rest to the whole period nearest t
@@ -665,7 +688,7 @@ def averaging_guess(params: Dimensionless):
     return np.array([float(e1), float(e2), *(s.V + np.asarray(C, float))])
 
 
-def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None):
+def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapValue | None = None):
     """Newton on the sliding coordinates with FMU residuals and exact Jacobians.
 
     With the FMU's sensitivities every evaluation of the map brings the exact Jacobian at
@@ -674,9 +697,10 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None):
     made on first use), exact when convergence is slow, Broyden's update in between
     (J0: a Jacobian to start with).
 
+    first: the map's value at z, if already known.
     Returns (z, map value at z, a Jacobian J, the z where J was computed, iterations, ok)."""
     z = np.array(z, float)
-    val = pmap(z)
+    val = first if first is not None else pmap(z)
     r = val.z - z
     nr = np.abs(r).max()
     J, J_at = None, None
@@ -732,15 +756,17 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None):
 
 
 def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
-          tolerance: float = 1e-10, settle_starts=(30.0, "averaging", 300.0, 1500.0), fmu=None,
+          tolerance: float = 1e-10, settle_starts=(12.0, "averaging", 300.0, 1500.0), fmu=None,
           flow: LinearFlow | None = None, stable_only: bool = False, J0=None,
           sensitivities: bool = True) -> PeriodicOrbit:
     """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
 
     Starts from z0 if given, then from each of `settle_starts` in turn: the state after
     settling from rest for that many time units, or "averaging" (the averaging
-    solution's state).  Five periods from rest are enough for Newton on every point of
-    the lines of Figs. 2 and 5.  Converged when max |P^p(z) - z| <= tol (the FMU at
+    solution's state).  Two periods from rest are enough for Newton on every point of
+    the lines of Figs. 2 and 5 (measured: 5.3 FMU runs a point on 48 points of them; five
+    periods need as many, and the averaging start costs more than it saves).  The
+    settling run goes on into the first evaluation of the map (`settle_and_map`).  Converged when max |P^p(z) - z| <= tol (the FMU at
     `tolerance`).
     stable_only: an orbit with a Floquet multiplier outside the unit circle does not end
     the search (the attractor is wanted, as a settling run would find it).
@@ -762,14 +788,14 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
             flows[0] = LinearFlow(params)
         return flows[0]
 
-    tries = []
+    tries = []     # (label, start): start() -> z, or (z, the map's value at z)
     if z0 is not None:
         tries.append(("given", lambda: np.asarray(z0, float)))
     for t in settle_starts:
         if t == "averaging":
             tries.append(("averaging", lambda: averaging_guess(params)))
         else:
-            tries.append((f"settled t={t:g}", lambda t=t: pmap.from_rest(t)))
+            tries.append((f"settled t={t:g}", lambda t=t: pmap.settle_and_map(t)))
 
     def exact_J(z, J, J_at):
         """The monodromy matrix at z: the FMU's (it is at z), else LinearFlow's."""
@@ -780,12 +806,14 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     out = None
     total_it = 0
     for label, make in tries:
-        z_start = make()
+        z_start, first = make(), None
         if z_start is None:
             continue
+        if isinstance(z_start, tuple):
+            z_start, first = z_start
         try:
             z, val, J, J_at, it, ok = _newton(pmap, get_flow, z_start, tol, max_iter,
-                                              J0 if label == "given" else None)
+                                              J0 if label == "given" else None, first)
         except RuntimeError:
             continue
         total_it += it

@@ -146,6 +146,13 @@ class FMUDriver:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
 
+    def set_tunable(self, values: dict[str, int]) -> None:
+        """Set tunable Integer parameters at the current communication point (sensitivities = 1
+        restarts the solver's sensitivities here)."""
+        names = list(values)
+        self._call("fmi2SetInteger", self._fmu.setInteger, [self.vr[n] for n in names],
+                   [int(values[n]) for n in names])
+
     def reader(self, names: list[str]):
         """A function of no arguments returning get(names): the value-reference and value
         arrays are built once, for loops that read the same variables after every run."""
