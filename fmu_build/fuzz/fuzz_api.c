@@ -56,12 +56,14 @@ static double extreme(void) {
 
 /* Value references: every one of the interface, near misses, and random ones. */
 static unsigned random_vr(void) {
-    switch (below(6)) {
-    case 0: return 1 + below(11);                                   /* parameters */
-    case 1: return 30 + below(7);                                   /* scalar outputs, W */
+    switch (below(7)) {
+    case 0: return 1 + below(12);                                   /* parameters, sensitivities */
+    case 1: return 30 + below(8);                                   /* scalar outputs, W, grazing */
     case 2: return (1 + below(4)) * 1000 + below(N_MODULES + 2);   /* phi0, eta, F_ext, delta_omega, +-1 */
     case 3: return VR_MODULE_STRIDE * below(N_MODULES + 2) + below(17); /* module fields */
     case 4: return below(2) ? 0u : 5000u;                          /* FMI 3: time, indicators */
+    case 5: /* sensitivity[k] (FMI 3: the array at the base), +-1 */
+        return VR_SENSITIVITY_BASE + below(4 * N_MODULES * N_MODULES + 2);
     default: return (unsigned)rnd();
     }
 }
@@ -296,7 +298,11 @@ static void call_fmi2(Sim *sim, fmi2Component c) {
         break;
     case 9: {
         ints[0] = (fmi2Integer)rnd();
-        before("fmi2SetInteger", sim, 0, ANY); /* no settable Integer: any status, but checked logs */
+        if (below(2)) { /* the one settable Integer, sensitivities: mostly legal values */
+            vr[0] = VR_sensitivities;
+            ints[0] = (fmi2Integer)below(3);
+        }
+        before("fmi2SetInteger", sim, 0, ANY); /* settable only sometimes: any status, but checked logs */
         after(sim, fmi2SetInteger(c, vr, n, ints));
         break;
     }
