@@ -116,7 +116,7 @@ def variables(n_modules: int) -> list[Variable]:
         Variable("der(W_external)", 36, "power of the external forces F_ext", unit="W",
                  derivative_of="W_external"),
     ]
-    vs += [Variable("grazing_switches", 37, "co-simulation with sensitivities = 1: switches since the start "
+    vs += [Variable("grazing_switches", 37, "co-simulation with sensitivities = 1: switches since initialization "
                     "at which the saltation matrix is unbounded (grazing: zero deceleration or indicator rate)",
                     type="Integer", causality="output", variability="discrete", initial="calculated",
                     solver_only=True)]
@@ -328,6 +328,8 @@ def _fmi3_variables(n_modules: int) -> list[tuple[Variable, list]]:
             arrays[base] = (array, [])
             out.append(arrays[base])
         arrays[base][1].append(v.start)
+        if v.unit != arrays[base][0].unit:
+            arrays[base][0].unit = None   # an array has one unit: none where its elements differ (sensitivity)
     return out
 
 

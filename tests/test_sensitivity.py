@@ -10,7 +10,7 @@ from fmpy.fmi3 import FMU3Slave
 from vibrodrive.dynamics.orbits import (SENSITIVITY_OUTPUTS, STATE_OUTPUTS, LinearFlow, StroboscopicMap,
                                         positions, shoot)
 from vibrodrive.fmu.driver import FMUError
-from vibrodrive.parameters import Dimensionless
+from vibrodrive.parameters import Dimensional, Dimensionless
 
 PURE_SLIP = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))          # the paper's optimum
 STICK_SLIP = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))         # module 2 sticks once a period
@@ -165,3 +165,21 @@ def test_fmi3_co_simulation_gives_the_fmi2_sensitivities(fmu, fmu3_path, orbits)
     # with early return at each switch the saltation happens in event mode: the same S
     S3e, returns = _fmi3_sensitivities(fmu3_path, values, STICK_SLIP.period, event_mode=True)
     assert returns >= 4 and np.allclose(S3e, S2, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("dF, grazing", [(1e-3, 0), (1e-10, 3)])
+def test_an_arrival_at_rest_with_almost_no_deceleration_is_counted_as_grazing(fmu, dF, grazing):
+    """Three bodies sliding together (no drive, springs unstretched) under a load just
+    below the forward friction limit: they decelerate at dF/(M+m) and stick at once.
+    With dF = 1e-10 N (below 1e-7 of the friction scale) the arrival grazes."""
+    d = Dimensional()                     # the FMU's defaults
+    F_plus = (d.M + d.m) * d.f_plus * d.g
+    values = {"b": 0.0, "sensitivities": 1}
+    for i in (1, 2, 3):
+        values.update({f"module[{i}].v": 1e-11, f"F_ext[{i}]": F_plus - dF})
+    fmu.start(values)
+    fmu.advance(5.0)    # the arrival: (1e-11 + v_eps) (M+m) / dF, 1.4 s at dF = 1e-10
+    modes = fmu.get([f"module[{i}].mode" for i in (1, 2, 3)] + ["grazing_switches"])
+    assert modes.tolist() == [0, 0, 0, grazing]
+    S = fmu.get(SENSITIVITY_OUTPUTS).reshape(6, 6)
+    assert np.abs(S[3:]).max() == 0.0 and np.abs(S[:3]).max() > 0.5   # stuck: the v rows died
