@@ -527,16 +527,18 @@ class StroboscopicMap:
         self.sensitivities = bool(sensitivities) and "sensitivities" in self.fmu.vr
         self._outputs = STATE_OUTPUTS + (["grazing_switches"] + SENSITIVITY_OUTPUTS if self.sensitivities else [])
         self._read = self.fmu.reader(self._outputs)
+        # parameters, then the start values of x and v (the last 2N entries)
+        self._start_names = list(self.values) + [f"module[{i}].{f}" for f in "xv" for i in range(1, N_MODULES + 1)]
+        self._start = self.fmu.starter(self._start_names)
+        self._start_values = [float(self.values[n]) for n in self.values] + [0.0] * (2 * N_MODULES)
         self.evaluations = 0
 
     def __call__(self, z) -> MapValue:
-        vals = dict(self.values)
-        if self.sensitivities:
-            vals["sensitivities"] = 1
-        for i, (x, v) in enumerate(zip(positions(z), z[2:5]), start=1):
-            vals[f"module[{i}].x"] = x
-            vals[f"module[{i}].v"] = float(v)
-        self.fmu.start(vals)
+        n = N_MODULES
+        vals = self._start_values
+        vals[-2 * n:-n] = positions(z)
+        vals[-n:] = [float(v) for v in z[n - 1:N_Z]]
+        self._start(vals, {"sensitivities": 1} if self.sensitivities else None)
         self.fmu.advance(self.duration)
         g = self._read()
         self.evaluations += 1

@@ -146,6 +146,33 @@ class FMUDriver:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
 
+    def starter(self, names: list[str]):
+        """A function start(values) that does start(dict(zip(names, values))) for the Real
+        variables `names` and the Integer ones given as start(values, ints={name: value}),
+        with the value-reference arrays built once (for loops of many short runs)."""
+        unknown = [n for n in names if n not in self.vr or self.types[n] != "Real"]
+        if unknown:
+            raise KeyError(f"unknown FMU Real variable(s): {', '.join(unknown)}")
+        vr_real = (fmi2ValueReference * len(names))(*[self.vr[n] for n in names])
+        real_values = (fmi2Real * len(names))()
+        fmu = self._fmu
+
+        def start(values, ints: dict | None = None) -> None:
+            self.messages.clear()
+            if not self._fresh:
+                self._call("fmi2Reset", fmu.reset)
+            self._fresh = False
+            real_values[:] = [float(v) for v in values]
+            self._call("setting start values", fmu.fmi2SetReal, fmu.component, vr_real, len(names), real_values)
+            if ints:
+                self._call("setting Integer parameters", fmu.setInteger, [self.vr[n] for n in ints],
+                           [int(v) for v in ints.values()])
+            self._call("fmi2SetupExperiment", fmu.setupExperiment, None, 0.0)
+            self._call("fmi2EnterInitializationMode", fmu.enterInitializationMode)
+            self._call("fmi2ExitInitializationMode", fmu.exitInitializationMode)
+            self.time = 0.0
+        return start
+
     def set_tunable(self, values: dict[str, int]) -> None:
         """Set tunable Integer parameters at the current communication point (sensitivities = 1
         restarts the solver's sensitivities here)."""
