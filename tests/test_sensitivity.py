@@ -183,3 +183,14 @@ def test_an_arrival_at_rest_with_almost_no_deceleration_is_counted_as_grazing(fm
     assert modes.tolist() == [0, 0, 0, grazing]
     S = fmu.get(SENSITIVITY_OUTPUTS).reshape(6, 6)
     assert np.abs(S[3:]).max() == 0.0 and np.abs(S[:3]).max() > 0.5   # stuck: the v rows died
+
+
+def test_sensitivities_switched_off_at_a_communication_point_read_zero(fmu, orbits):
+    fmu.start(start_values(STICK_SLIP, orbits["stick-slip"].z, 1))
+    fmu.advance(1.0)
+    assert np.abs(fmu.get(SENSITIVITY_OUTPUTS)).max() > 0.5
+    fmu.set_tunable({"sensitivities": 0})
+    fmu.advance(2.0)
+    assert not fmu.get(SENSITIVITY_OUTPUTS).any()
+    with pytest.raises(FMUError, match="must be 0 or 1"):
+        fmu.set_tunable({"sensitivities": -1})

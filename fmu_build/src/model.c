@@ -735,8 +735,8 @@ VarStatus model_set_integer(Model *model, unsigned vr, int value, SetPhase phase
         return VAR_INVALID;
     }
     model->p.sensitivities = value;
-    /* tunable: S restarts (= I) at the communication point, the solver's next advance */
-    if (phase == SET_AT_EVENT) model->sensitivities_restart = value == 1;
+    /* tunable: at the solver's next advance S restarts (= I) at this point, or is cleared */
+    if (phase == SET_AT_EVENT) model->sensitivities_restart = true;
     return VAR_OK;
 }
 

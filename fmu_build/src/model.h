@@ -92,7 +92,7 @@ typedef struct {
     bool inputs_changed; /* since the solver last started: it must restart */
     bool absolute_phase; /* y[ITH(i)] is theta_i (Model Exchange), else its advance */
     bool inputs_zero;    /* every input and derivative is 0 (cached; false in Model Exchange) */
-    bool sensitivities_restart; /* sensitivities set to 1 at a communication point: S = I there */
+    bool sensitivities_restart; /* sensitivities set at a communication point: S = I there (or 0) */
 } Model;
 
 /* Parameters of the paper's example (SPEC section 1, g = 10). */

@@ -470,9 +470,10 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
                     size_t len) {
     if (model->inputs_changed) restart(s, model);
     if (model->sensitivities_restart) {
-        /* sensitivities set to 1 here: S = d y / d y(now) from now on */
+        /* sensitivities set here: 1, S = d y / d y(now) from now on; 0, no S */
         model->sensitivities_restart = false;
-        sens_start(s, model, model->time);
+        if (model->p.sensitivities) sens_start(s, model, model->time);
+        else memset(s->S_out, 0, sizeof s->S_out);
     }
     s->h_max = max_step(model, t_end);
     *stopped = false;
