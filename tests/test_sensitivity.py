@@ -36,7 +36,9 @@ def test_fmu_monodromy_matches_linear_flow_and_finite_differences(fmu, orbits, n
     orbit = orbits[name]
     assert orbit.converged and orbit.jacobian == "fmu" and orbit.grazing == []
     J_fmu = orbit.monodromy
-    J_flow = LinearFlow(orbit.params).propagate(orbit.z, orbit.params.period).J
+    flow = LinearFlow(orbit.params)
+    assert orbit.modes == flow.initial_modes(orbit.z)           # the FMU's rule, computed apart
+    J_flow = flow.propagate(orbit.z, orbit.params.period).J
     assert np.abs(J_fmu - J_flow).max() < 1e-7 * max(1.0, np.abs(J_flow).max())
     pmap = StroboscopicMap(orbit.params, fmu=fmu, sensitivities=False)
     h = 1e-6

@@ -547,16 +547,15 @@ class StroboscopicMap:
     def _value(self, g, g0) -> MapValue:
         """MapValue from the outputs g at the end and g0 at the start (cumulative ones differ)."""
         n = N_MODULES
-        x, v = g[1:1 + n], g[1 + n:1 + 2 * n]
         J, grazing = None, 0
         if self.sensitivities:
             grazing = int(g[1 + 5 * n] - g0[1 + 5 * n])
-            S = g[2 + 5 * n:].reshape(2 * n, 2 * n)
-            J = Z_FROM_XV @ S @ XV_FROM_Z
-        d = g - g0
-        return MapValue(relative_state(x, v), tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]),
-                        float(d[0]), tuple(int(round(s)) for s in d[1 + 3 * n:1 + 4 * n]),
-                        tuple(float(s) for s in d[1 + 4 * n:1 + 5 * n]), J, grazing)
+            J = Z_FROM_XV @ g[2 + 5 * n:].reshape(2 * n, 2 * n) @ XV_FROM_Z
+        d = (g[:1 + 5 * n] - g0[:1 + 5 * n]).tolist()
+        x, v, modes = g[1:1 + n], g[1 + n:1 + 2 * n], g[1 + 2 * n:1 + 3 * n].astype(int).tolist()
+        z = np.array([*(x[1:] - x[:-1]).tolist(), *v.tolist()])
+        return MapValue(z, tuple(modes), d[0], tuple(round(s) for s in d[1 + 3 * n:1 + 4 * n]),
+                        tuple(d[1 + 4 * n:1 + 5 * n]), J, grazing)
 
     def settle_and_map(self, t: float) -> tuple[np.ndarray, MapValue]:
         """(from_rest(t), the map's value there) in one FMU run at the map's tolerance: from
@@ -677,6 +676,23 @@ def _grazing_labels(prop: Propagation, T: float) -> list:
     return out
 
 
+def initial_modes(params: Dimensionless, z) -> tuple:
+    """The FMU's rule for the modes at t = 0: the sign of v_i, and the rest rule on
+    F_i(0) (springs and drive D sin phi_i) when v_i = 0 (LinearFlow.initial_modes)."""
+    eps, k = params.eps, params.k
+    D = eps * params.beta * params.Omega ** 2
+    eta = [0.0, float(z[0]), float(z[1]), 0.0]
+    modes = []
+    for i in range(N_MODULES):
+        v = float(z[2 + i])
+        if v != 0.0:
+            modes.append(1 if v > 0 else -1)
+            continue
+        F = eta[i + 1] - eta[i] + D * math.sin(params.phi[i])
+        modes.append(1 if F > eps * k else -1 if F < -eps else 0)
+    return tuple(modes)
+
+
 def averaging_guess(params: Dimensionless):
     """z at t = 0 from the stable averaging solution of largest V (SPEC section 5), or None."""
     # the coarse start grid: a guess needs the attracting root, not every root
@@ -728,8 +744,11 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
         free = [j for j in range(N_Z) if j not in fixed]
         dz = np.zeros(N_Z)
         dz[fixed] = -z[fixed]                 # a module the map leaves stuck: v_i = 0 exactly
-        rhs = -r[free] - A[np.ix_(free, fixed)] @ dz[fixed]
-        Af = A[np.ix_(free, free)]
+        if fixed:
+            rhs = -r[free] - A[np.ix_(free, fixed)] @ dz[fixed]
+            Af = A[np.ix_(free, free)]
+        else:
+            rhs, Af = -r, A
         try:
             dz[free] = np.linalg.solve(Af, rhs)
         except np.linalg.LinAlgError:
@@ -805,7 +824,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
             return J
         return get_flow().propagate(z, pmap.duration).J
 
-    out = None
+    out, checked = None, None
     total_it = 0
     for label, make in tries:
         z_start, first = make(), None
@@ -823,16 +842,20 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         if ok and stable_only:
             J, J_at = exact_J(z, J, J_at), z.copy()
             out = (label, z, val, J, J_at, ok)
-            if np.abs(np.linalg.eigvals(J)).max() >= 1.0 - NEUTRAL or val.grazing:
+            checked = (J, np.linalg.eigvals(J))
+            if np.abs(checked[1]).max() >= 1.0 - NEUTRAL or val.grazing:
                 continue
         if ok:
             break
     if out is None:
         raise RuntimeError("no start for Newton")
     label, z, val, J, J_at, ok = out
-    J = exact_J(z, J, J_at)
+    if checked is not None and J is checked[0]:
+        mult = checked[1]
+    else:
+        J = exact_J(z, J, J_at)
+        mult = np.linalg.eigvals(J)
     T_orbit = pmap.duration
-    mult = np.linalg.eigvals(J)
     mult = mult[np.argsort(-np.abs(mult))]
     exact = None
     if pmap.sensitivities:
@@ -840,7 +863,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     else:
         exact = get_flow().propagate(z, pmap.duration)
         grazing = _grazing_labels(exact, params.period)
-    modes0 = get_flow().initial_modes(z)
+    modes0 = initial_modes(params, z)
     msg = "converged" if ok else "Newton did not converge"
     return PeriodicOrbit(
         params=params, z=z, modes=modes0, periods=pmap.periods, V=val.drift / T_orbit,

@@ -74,6 +74,7 @@ class FMUDriver:
         self.types = {v.name: v.type for v in self.model_description.modelVariables}
         self.n_modules = chain_length(self.model_description)
         self.messages: list[str] = []
+        self._hot: dict = {}   # reader/starter functions by their names
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -147,6 +148,13 @@ class FMUDriver:
         return np.array([out[n] for n in names], dtype=float)
 
     def starter(self, names: list[str]):
+        """Cached per list of names: see _starter."""
+        key = ("starter", tuple(names))
+        if key not in self._hot:
+            self._hot[key] = self._starter(list(names))
+        return self._hot[key]
+
+    def _starter(self, names: list[str]):
         """A function start(values) that does start(dict(zip(names, values))) for the Real
         variables `names` and the Integer ones given as start(values, ints={name: value}),
         with the value-reference arrays built once (for loops of many short runs)."""
@@ -181,6 +189,13 @@ class FMUDriver:
                    [int(values[n]) for n in names])
 
     def reader(self, names: list[str]):
+        """Cached per list of names: see _reader."""
+        key = ("reader", tuple(names))
+        if key not in self._hot:
+            self._hot[key] = self._reader(list(names))
+        return self._hot[key]
+
+    def _reader(self, names: list[str]):
         """A function of no arguments returning get(names): the value-reference and value
         arrays are built once, for loops that read the same variables after every run."""
         reals = [k for k, n in enumerate(names) if self.types[n] == "Real"]
