@@ -71,6 +71,7 @@ static bool payload_valid(const unsigned char *p) {
         offsetof(Core, model) + offsetof(Model, inputs_changed),
         offsetof(Core, model) + offsetof(Model, absolute_phase),
         offsetof(Core, model) + offsetof(Model, inputs_zero),
+        offsetof(Core, model) + offsetof(Model, sensitivities_restart),
         offsetof(Core, solver) + offsetof(Solver, k1_valid),
         offsetof(Core, solver) + offsetof(Solver, dense_valid),
         offsetof(Core, solver) + offsetof(Solver, event_pending),
@@ -84,10 +85,17 @@ static bool payload_valid(const unsigned char *p) {
     char unused[8];
     if (!model_check_parameters(&m->p, unused, sizeof unused) && c.initialized) return false;
     if (!isfinite(m->time) || !isfinite(m->t_base) || !isfinite(c.start_time) || !isfinite(s->t)) return false;
+    if (!isfinite(s->t_seg)) return false;
     for (int i = 0; i < N_STATES; i++)
         if (!isfinite(m->y[i]) || !isfinite(s->y[i])) return false;
     for (int i = 0; i < N_MODULES; i++)
         if (m->mode[i] < MODE_BACKWARD || m->mode[i] > MODE_FORWARD || m->switches[i] < 0) return false;
+    if (m->grazing_switches < 0) return false;
+    /* the sensitivities: each matrix finite (NaN would pass silently into every output) */
+    const double *mats[] = {s->S_seg, s->S_out};
+    for (size_t k = 0; k < sizeof mats / sizeof mats[0]; k++)
+        for (int q = 0; q < N_SENS * N_SENS; q++)
+            if (!isfinite(mats[k][q])) return false;
     if (s->n_dense < 0 || s->n_dense > N_STATES || s->events_at_instant < 0) return false;
     if (s->dense_valid && !(s->h_dense > 0)) return false;
     return true;

@@ -30,6 +30,10 @@ __asm__(".symver pow,pow@GLIBC_2.2.5");
 #define MAX_EVENTS_PER_PERIOD 2000
 #endif
 #define ROOT_MAX_ITER 200
+/* A switch grazes when the deceleration of an arriving module, or the rate of
+ * the stick indicator of a leaving one, is below this share of the friction
+ * scale: its saltation matrix is then unbounded and is not divided through. */
+#define GRAZE_TOL 1e-7
 
 static const double
     c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9,
@@ -63,6 +67,142 @@ static double max_step(const Model *model, double t_end) {
     return TWO_PI / w / 8.0;
 }
 
+/* ---- sensitivities (parameter sensitivities = 1) ------------------------- */
+
+/* S1 = exp(A tau) S0 for the current modes' A (S1 may be S0): the Taylor series
+ * of exp(A tau / 2^q) with ||A tau / 2^q|| <= 1/2, in Horner form over A's
+ * nonzeros, to a remainder below 1e-17, then squared q times.  Exact to
+ * round-off, not to the step tolerance. */
+static void sens_exp(const Model *model, double tau, const double *S0, double *S1) {
+    double A[N_SENS * N_SENS], E[N_SENS * N_SENS], T[N_SENS * N_SENS], x = 0.0;
+    model_sensitivity_jacobian(model, A);
+    for (int c = 0; c < N_SENS; c++) {
+        double col = 0.0;
+        for (int r = 0; r < N_SENS; r++) col += fabs(A[r * N_SENS + c]);
+        if (col > x) x = col;
+    }
+    x *= fabs(tau);
+    if (!(x > 0.0)) {
+        memmove(S1, S0, sizeof E);
+        return;
+    }
+    int q = 0;
+    while (x > 0.5 && q < 2000) {
+        x *= 0.5;
+        tau *= 0.5;
+        q++;
+    }
+    int n = 0;
+    for (double bound = 1.0; bound > 1e-17 && n < 40;) {
+        n++;
+        bound *= x / n;
+    }
+    /* E = I + (A tau / n)(I + (A tau / (n - 1))(...)) */
+    for (int k = 0; k < N_SENS * N_SENS; k++) E[k] = k % (N_SENS + 1) == 0 ? 1.0 : 0.0;
+    for (int j = n; j >= 1; j--) {
+        double f = tau / j;
+        for (int r = 0; r < N_SENS; r++) {
+            double *tr = T + r * N_SENS;
+            for (int c = 0; c < N_SENS; c++) tr[c] = r == c ? 1.0 : 0.0;
+            for (int m = 0; m < N_SENS; m++) {
+                double a = A[r * N_SENS + m];
+                if (a == 0.0) continue;
+                a *= f;
+                const double *em = E + m * N_SENS;
+                for (int c = 0; c < N_SENS; c++) tr[c] += a * em[c];
+            }
+        }
+        memcpy(E, T, sizeof E);
+    }
+    for (int k = 0; k < q; k++) {
+        for (int r = 0; r < N_SENS; r++)
+            for (int c = 0; c < N_SENS; c++) {
+                double sum = 0.0;
+                for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * E[m * N_SENS + c];
+                T[r * N_SENS + c] = sum;
+            }
+        memcpy(E, T, sizeof E);
+    }
+    for (int r = 0; r < N_SENS; r++)
+        for (int c = 0; c < N_SENS; c++) {
+            double sum = 0.0;
+            for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * S0[m * N_SENS + c];
+            T[r * N_SENS + c] = sum;
+        }
+    memcpy(S1, T, sizeof T);
+}
+
+/* S at time t of the current segment (modes unchanged since t_seg). */
+static void sens_at(const Solver *s, const Model *model, double t, double *S) {
+    sens_exp(model, t - s->t_seg, s->S_seg, S);
+}
+
+/* S = I at the end of initialization, except that a module stuck there forgets
+ * a perturbation of its v_i at once (it slides a moment and sticks again). */
+static void sens_start(Solver *s, const Model *model, double t0) {
+    for (int r = 0; r < N_SENS; r++)
+        for (int c = 0; c < N_SENS; c++) s->S_seg[r * N_SENS + c] = r == c ? 1.0 : 0.0;
+    for (int i = 0; i < N_MODULES; i++)
+        if (model->mode[i] == MODE_STUCK) s->S_seg[IV(i) * N_SENS + IV(i)] = 0.0;
+    s->t_seg = t0;
+    memcpy(s->S_out, s->S_seg, sizeof s->S_out);
+}
+
+/* What a switch's saltation needs from before it: modes, derivatives (the
+ * accelerations a-), indicator rates and velocities at the event state. */
+typedef struct {
+    int mode[N_MODULES];
+    double f[N_STATES], dz[N_EVENT_INDICATORS];
+} SensEvent;
+
+static void sens_before(Solver *s, const Model *model, double tau, const double *y, SensEvent *e) {
+    sens_at(s, model, model->t_base + tau, s->S_seg); /* S just before the switch */
+    memcpy(e->mode, model->mode, sizeof e->mode);
+    model_derivatives(model, tau, y, e->f);
+    model_event_indicator_rates(model, tau, y, e->dz);
+}
+
+/* The saltation matrices of SPEC section 9, module by module (simultaneous
+ * switches of different modules act on different rows): stuck -> sliding I;
+ * sliding -> stuck I - e e^T on v_i; a direct reversal I + (a+/a- - 1) e e^T.
+ * Each grazing switch is counted; a reversal that grazes is not divided by a-. */
+static void sens_switch(Solver *s, Model *model, double tau, const SensEvent *e, const double *y_before) {
+    s->t_seg = model->t_base + tau;
+    const Parameters *p = &model->p;
+    const double Mt = p->M + p->m, F_scale = fmax(model_F_plus(p), model_F_minus(p));
+    const double a_tol = GRAZE_TOL * F_scale / Mt, rate_tol = GRAZE_TOL * F_scale * sqrt(p->c / Mt);
+    double f1[N_STATES];
+    model_derivatives(model, tau, s->y, f1);
+    for (int i = 0; i < N_MODULES; i++) {
+        int old = e->mode[i], now = model->mode[i];
+        double *row = s->S_seg + IV(i) * N_SENS;
+        if (old == now) {
+            /* a slide restarted at rest, past it but driven the same way: only at grazing */
+            if (old != MODE_STUCK && old * y_before[IV(i)] < 0) model->grazing_switches++;
+            continue;
+        }
+        if (old == MODE_STUCK) {
+            if (!(fabs(e->dz[2 * i]) > rate_tol)) model->grazing_switches++;
+            continue;
+        }
+        double a_minus = e->f[IV(i)];
+        bool grazing = !(fabs(a_minus) > a_tol);
+        if (grazing) model->grazing_switches++;
+        if (now == MODE_STUCK) {
+            for (int c = 0; c < N_SENS; c++) row[c] = 0.0;
+        } else if (!grazing) {
+            double ratio = f1[IV(i)] / a_minus;
+            for (int c = 0; c < N_SENS; c++) row[c] *= ratio;
+        }
+    }
+}
+
+bool solver_get_real(const Solver *s, unsigned vr, double *value) {
+    if (!(vr > VR_SENSITIVITY_BASE && vr <= VR_SENSITIVITY_BASE + N_SENS * N_SENS)) return false;
+    *value = s->S_out[vr - VR_SENSITIVITY_BASE - 1];
+    return true;
+}
+
 void solver_start(Solver *s, Model *model, double t0) {
     memset(s, 0, sizeof *s);
     s->t = t0;
@@ -71,6 +211,7 @@ void solver_start(Solver *s, Model *model, double t0) {
     s->h = s->h_max * 1e-2;
     s->last_event_t = -INFINITY;
     s->window_t0 = t0;
+    if (model->p.sensitivities) sens_start(s, model, t0);
 }
 
 /* New inputs at the communication point model->time: the trajectory the
@@ -80,6 +221,8 @@ static void restart(Solver *s, Model *model) {
     memcpy(s->y, model->y, sizeof s->y);
     model_apply_input_jumps(model, model->time, s->y);
     memcpy(model->y, s->y, sizeof s->y);
+    memcpy(s->S_seg, s->S_out, sizeof s->S_seg); /* S at the point served (input jumps keep it) */
+    s->t_seg = model->time;
     s->t = s->t_prev = model->time;
     s->k1_valid = false;
     s->dense_valid = false;
@@ -173,7 +316,14 @@ static double find_event(const Solver *s, const Model *model, const double *z0) 
 static bool handle_event(Solver *s, Model *model, double base, double tau, char *msg, size_t len) {
     bool y_changed;
     model_set_time_base(model, base);
+    SensEvent before;
+    double y_before[N_STATES];
+    if (model->p.sensitivities) {
+        sens_before(s, model, tau, s->y, &before);
+        memcpy(y_before, s->y, sizeof y_before);
+    }
     model_update_modes(model, tau, s->y, &y_changed);
+    if (model->p.sensitivities) sens_switch(s, model, tau, &before, y_before);
     s->event_pending = false;
     s->k1_valid = false;
     s->events++;
@@ -319,6 +469,12 @@ static bool step(Solver *s, Model *model, char *msg, size_t len) {
 static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, bool *stopped, char *msg,
                     size_t len) {
     if (model->inputs_changed) restart(s, model);
+    if (model->sensitivities_restart) {
+        /* sensitivities set here: 1, S = d y / d y(now) from now on; 0, no S */
+        model->sensitivities_restart = false;
+        if (model->p.sensitivities) sens_start(s, model, model->time);
+        else memset(s->S_out, 0, sizeof s->S_out);
+    }
     s->h_max = max_step(model, t_end);
     *stopped = false;
     /* Steps below 1e-14 |t| fail (see step()); a t_end where even the largest
@@ -334,6 +490,7 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
             if (stop_at_event) {
                 /* return early: the importer switches the modes in its event mode */
                 memcpy(model->y, s->y, sizeof s->y);
+                if (model->p.sensitivities) sens_at(s, model, s->t, s->S_out);
                 model->time = s->t;
                 model_hold_inputs(model, s->t);
                 *stopped = true;
@@ -353,6 +510,7 @@ static bool advance(Solver *s, Model *model, double t_end, bool stop_at_event, b
         /* t_prev <= t_end < t: serve the communication point from the dense output */
         dense(s, (t_end - s->t_prev) / s->h_dense, model->y);
     }
+    if (model->p.sensitivities) sens_at(s, model, t_end, s->S_out);
     model->time = t_end;
     model_hold_inputs(model, t_end);
     return true;
@@ -375,5 +533,6 @@ bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, 
     if (!handle_event(s, model, s->t_prev, s->event_tau, msg, len)) return false;
     *y_changed = memcmp(y0, s->y, sizeof y0) != 0;
     memcpy(model->y, s->y, sizeof s->y);
+    if (model->p.sensitivities) memcpy(s->S_out, s->S_seg, sizeof s->S_out);
     return true;
 }

@@ -36,6 +36,17 @@ typedef struct {
     int window_switches[N_MODULES];
 
     long steps, rejected, events;
+
+    /* Sensitivities, with the parameter sensitivities = 1 (SPEC section 9): the
+     * matrix S = d y(t) / d y(t_start) of the positions and velocities (N_SENS,
+     * row-major), t_start the end of initialization.  Between two switches the
+     * modes are fixed and S' = A S with A constant, so S(t) = exp(A (t - t_seg))
+     * S(t_seg) exactly, t_seg the last switch; each switch multiplies S by its
+     * saltation matrix.  The trajectory (steps, events, y) is the same bit for
+     * bit with or without them. */
+    double S_seg[N_SENS * N_SENS];  /* at t_seg, after its switch */
+    double t_seg;
+    double S_out[N_SENS * N_SENS];  /* at the communication point model->time */
 } Solver;
 
 void solver_start(Solver *s, Model *model, double t0);
@@ -48,6 +59,10 @@ bool solver_advance(Solver *s, Model *model, double t_end, char *msg, size_t len
  * *event is true and model->time/model->y are the switching instant and the
  * state there, before the switch (FMI 3 early return). */
 bool solver_advance_to_event(Solver *s, Model *model, double t_end, bool *event, char *msg, size_t len);
+
+/* sensitivity[k] (value reference VR_SENSITIVITY_BASE + k) at the communication
+ * point: S_out; 0 unless sensitivities = 1 in co-simulation.  False if vr is not one. */
+bool solver_get_real(const Solver *s, unsigned vr, double *value);
 
 /* Apply the switch an early return stopped at (FMI 3 event mode). */
 bool solver_handle_pending(Solver *s, Model *model, bool *y_changed, char *msg, size_t len);

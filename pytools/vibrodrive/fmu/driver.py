@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real, fmi2ValueReference)
 
 from .. import resources
 from ..parameters import Dimensional, ParameterError
@@ -74,6 +74,7 @@ class FMUDriver:
         self.types = {v.name: v.type for v in self.model_description.modelVariables}
         self.n_modules = chain_length(self.model_description)
         self.messages: list[str] = []
+        self._hot: dict = {}   # reader/starter functions by their names
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -100,7 +101,8 @@ class FMUDriver:
             raise FMUError(f"{what}: {detail}") from None
 
     def start(self, values: dict[str, float], start_time: float = 0.0) -> None:
-        """Reset the instance, set start values by name and initialize."""
+        """Reset the instance, set start values by name (Reals, and Integer parameters
+        such as sensitivities) and initialize."""
         self.messages.clear()
         if not self._fresh:
             self._call("fmi2Reset", self._fmu.reset)
@@ -108,9 +110,13 @@ class FMUDriver:
         unknown = [n for n in values if n not in self.vr]
         if unknown:
             raise KeyError(f"unknown FMU variable(s): {', '.join(unknown)}")
-        names = list(values)
+        names = [n for n in values if self.types[n] != "Integer"]
         self._call("setting start values", self._fmu.setReal, [self.vr[n] for n in names],
                    [float(values[n]) for n in names])
+        ints = [n for n in values if self.types[n] == "Integer"]   # e.g. sensitivities
+        if ints:
+            self._call("setting Integer parameters", self._fmu.setInteger, [self.vr[n] for n in ints],
+                       [int(values[n]) for n in ints])
         self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time)
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
         self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
@@ -140,6 +146,77 @@ class FMUDriver:
         if ints:
             out.update(zip(ints, self._call("fmi2GetInteger", self._fmu.getInteger, [self.vr[n] for n in ints])))
         return np.array([out[n] for n in names], dtype=float)
+
+    def starter(self, names: list[str]):
+        """Cached per list of names: see _starter."""
+        key = ("starter", tuple(names))
+        if key not in self._hot:
+            self._hot[key] = self._starter(list(names))
+        return self._hot[key]
+
+    def _starter(self, names: list[str]):
+        """A function start(values) that does start(dict(zip(names, values))) for the Real
+        variables `names` and the Integer ones given as start(values, ints={name: value}),
+        with the value-reference arrays built once (for loops of many short runs)."""
+        unknown = [n for n in names if n not in self.vr or self.types[n] != "Real"]
+        if unknown:
+            raise KeyError(f"unknown FMU Real variable(s): {', '.join(unknown)}")
+        vr_real = (fmi2ValueReference * len(names))(*[self.vr[n] for n in names])
+        real_values = (fmi2Real * len(names))()
+        fmu = self._fmu
+
+        def start(values, ints: dict | None = None) -> None:
+            self.messages.clear()
+            if not self._fresh:
+                self._call("fmi2Reset", fmu.reset)
+            self._fresh = False
+            real_values[:] = [float(v) for v in values]
+            self._call("setting start values", fmu.fmi2SetReal, fmu.component, vr_real, len(names), real_values)
+            if ints:
+                self._call("setting Integer parameters", fmu.setInteger, [self.vr[n] for n in ints],
+                           [int(v) for v in ints.values()])
+            self._call("fmi2SetupExperiment", fmu.setupExperiment, None, 0.0)
+            self._call("fmi2EnterInitializationMode", fmu.enterInitializationMode)
+            self._call("fmi2ExitInitializationMode", fmu.exitInitializationMode)
+            self.time = 0.0
+        return start
+
+    def set_tunable(self, values: dict[str, int]) -> None:
+        """Set tunable Integer parameters at the current communication point (sensitivities = 1
+        restarts the solver's sensitivities here)."""
+        names = list(values)
+        self._call("fmi2SetInteger", self._fmu.setInteger, [self.vr[n] for n in names],
+                   [int(values[n]) for n in names])
+
+    def reader(self, names: list[str]):
+        """Cached per list of names: see _reader."""
+        key = ("reader", tuple(names))
+        if key not in self._hot:
+            self._hot[key] = self._reader(list(names))
+        return self._hot[key]
+
+    def _reader(self, names: list[str]):
+        """A function of no arguments returning get(names): the value-reference and value
+        arrays are built once, for loops that read the same variables after every run."""
+        reals = [k for k, n in enumerate(names) if self.types[n] == "Real"]
+        ints = [k for k, n in enumerate(names) if self.types[n] == "Integer"]
+        vr_real = (fmi2ValueReference * len(reals))(*[self.vr[names[k]] for k in reals])
+        vr_int = (fmi2ValueReference * len(ints))(*[self.vr[names[k]] for k in ints])
+        real_values, int_values = (fmi2Real * len(reals))(), (fmi2Integer * len(ints))()
+        real_view, int_view = np.frombuffer(real_values, float), np.frombuffer(int_values, np.int32)
+
+        def read() -> np.ndarray:
+            out = np.empty(len(names))
+            if reals:
+                self._call("fmi2GetReal", self._fmu.fmi2GetReal, self._fmu.component, vr_real, len(reals),
+                           real_values)
+                out[reals] = real_view
+            if ints:
+                self._call("fmi2GetInteger", self._fmu.fmi2GetInteger, self._fmu.component, vr_int, len(ints),
+                           int_values)
+                out[ints] = int_view
+            return out
+        return read
 
     def set_inputs(self, values: dict[str, float], derivatives: dict[str, float] | None = None) -> None:
         """Set inputs (F_ext[i], delta_omega[i]) for the coming communication steps;
