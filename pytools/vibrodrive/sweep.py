@@ -8,6 +8,13 @@ chunks -- in this process, in local processes, or on a Dask cluster -- and each
 worker process keeps its FMU instance (keyed by the FMU's SHA-256) for all its
 points: unpacking and instantiating costs far more than one ~5 ms run.
 
+method: "settling" (default) settles every point from rest for t_settle and averages
+`periods` periods; "shooting" takes the stable periodic orbit where `steady_point`'s
+rule trusts it (the run from rest is seen to approach it) and settles otherwise.
+Column `method` says which produced each row's V, `fallback` why shooting was not
+used (empty when it was, or when settling was asked).  For an orbit of period pT,
+`switches` is its count per pT times periods / p, the count of a window as long.
+
 Persistence, for out = results/sweeps/fig2a.parquet:
   fig2a.parquet.parts/part-<ns>-<pid>.parquet  one per finished chunk
   fig2a.parquet                                the whole table, written at the end,
@@ -15,7 +22,7 @@ Persistence, for out = results/sweeps/fig2a.parquet:
 Every file is written under a temporary name and renamed, so a kill at any instant
 leaves only whole files.  A (re)start reads both and computes only the points
 missing from them; a point is identified by its parameter values, and results of
-another FMU (its hash is in the Parquet metadata) are not reused.  The final file
+another FMU or method (both are in the Parquet metadata) are not reused.  The final file
 holds exactly the points of the latest table.
 
 One sweep per `out` at a time: a second one on the same `out` refuses at once
@@ -65,9 +72,11 @@ import pyarrow.parquet as pq
 from fmpy import read_model_description
 from tqdm import tqdm
 
+from .dynamics import METHODS
+from .dynamics import steady_state as steady_state_by
 from .fmu.driver import FMUDriver, FMUError, chain_length, default_fmu_path
-from .fmu.simulation import steady_state
-from .parameters import PAPER, Dimensionless
+from .fmu.simulation import SteadyState, driver, steady_state
+from .parameters import PAPER, Dimensionless, ParameterError
 from .theory.averaging import solve
 from .theory.averaging_batch import solve_points
 
@@ -82,7 +91,7 @@ def parameters(n_modules: int = 3) -> dict:
 def results(n_modules: int = 3) -> list:
     """Result columns of a sweep over an n-module chain."""
     return (["V"] + [f"stuck_fraction_{i}" for i in range(1, n_modules + 1)]
-            + ["switches", "converged", "V_averaging", "seconds", "error"])
+            + ["switches", "converged", "method", "fallback", "V_averaging", "seconds", "error"])
 
 
 PARAMETERS = parameters(3)   # the paper's chain
@@ -90,6 +99,8 @@ RESULTS = results(3)
 EXECUTORS = ("serial", "processes", "dask")
 _META = b"vibrodrive.fmu_sha256"
 _DIGEST = b"vibrodrive.rows_sha256"
+_METHOD = b"vibrodrive.method"   # files written before methods existed were settled
+STRINGS = ("method", "fallback", "error")
 
 
 class SweepError(RuntimeError):
@@ -145,6 +156,81 @@ def _keys(table: pd.DataFrame, names) -> list:
     return [_key(row) for row in table[list(names)].itertuples(index=False)]
 
 
+# ---- the steady state of one point, by the method asked ----
+
+# The rule under which shooting replaces settling (issue 9).  The paper's V_s is the
+# steady state reached from rest; shooting (Newton from 5 periods from rest) finds a
+# stable periodic orbit, which could be another attractor where several coexist.  The
+# orbit is used only when the run from rest, sampled once per orbit period pT, is seen
+# to approach it: in windows of CHECK_WINDOW samples, a window whose every period has
+# the orbit's switch count per module (the orbit's pattern), whose largest distance
+# max|z_n - z*| to the orbit is at most CONTRACTION times the previous window's
+# (contraction) and at most NEAR times the orbit's size max|z*| (its neighbourhood).
+# A run from rest approaching another attractor keeps its distance (ratio -> 1) and
+# fails.  The run goes window by window up to t_settle, never longer than settling;
+# if no window passes, the point is settled.  Measured on the lines of Figs. 2(a)
+# and 5(a) (benchmarks/sweep_methods.py): windows of 16 periods shrink the distance by
+# 0.3-0.6 from the start, the check passes after 2-5 windows.
+CHECK_WINDOW = 16
+CONTRACTION = 0.9
+NEAR = 0.1
+_CHECK_OUTPUTS = ([f"module[{i}].x" for i in (1, 2, 3)] + [f"module[{i}].v" for i in (1, 2, 3)]
+                  + [f"module[{i}].switches" for i in (1, 2, 3)])
+
+
+def approaches_from_rest(params: Dimensionless, orbit: dict, t_max: float, fmu: FMUDriver,
+                         tolerance: float = 1e-8) -> str | None:
+    """None when the run from rest approaches `orbit` (PeriodicOrbit.to_dict) by the rule
+    above within t_max; otherwise why not."""
+    p = int(orbit["periods"])
+    T = p * params.period
+    z_star = np.asarray(orbit["z"], float)
+    sw_orbit = np.asarray(orbit["switches"], float)
+    near = NEAR * float(np.abs(z_star).max())
+    n_max = max(2 * CHECK_WINDOW, int(t_max // T))
+    fmu.start_dimensional(params.to_dimensional(), tolerance)
+    last = None
+    previous = math.inf
+    far, pattern = 0.0, True
+    for n in range(1, n_max + 1):
+        fmu.advance(n * T)
+        g = fmu.get(_CHECK_OUTPUTS)
+        x, v, sw = g[:3], g[3:6], g[6:9]
+        z = np.array([x[1] - x[0], x[2] - x[1], *v])
+        far = max(far, float(np.abs(z - z_star).max()))
+        pattern = pattern and last is not None and np.array_equal(sw - last, sw_orbit)
+        last = sw
+        if n % CHECK_WINDOW == 0:
+            if pattern and far <= CONTRACTION * previous and (far <= near or far <= 1e-6):
+                return None
+            previous, far, pattern = far, 0.0, True
+    return (f"the run from rest did not approach the orbit of period {p}T by t = {n_max * T:.0f} "
+            f"(distance {previous:.1e} in the last {CHECK_WINDOW} periods)")
+
+
+def steady_point(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
+                 method: str = "settling", fmu: FMUDriver | None = None) -> SteadyState:
+    """V_s of one point as the sweeps and the paper's pipeline measure it.
+
+    "settling": from rest, `periods` periods after t_settle.  "shooting": the stable
+    periodic orbit when the run from rest approaches it (the rule above), else settling;
+    the result's `method` says which, its `message` why shooting was not used."""
+    if method not in METHODS:
+        raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    fmu = fmu or driver()
+    if method == "settling":
+        return steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
+    s = steady_state_by(params, t_settle=t_settle, periods=periods, method="shooting", fmu=fmu)
+    if s.method != "shooting":          # no stable orbit: already settled, and says so
+        return s
+    why = approaches_from_rest(params, s.orbit, t_settle, fmu)
+    if why is None:
+        return s
+    r = steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
+    r.message = f"shooting not trusted ({why}): settled instead"
+    return r
+
+
 # ---- worker side: one FMU file per process, drivers reused for every point ----
 
 _FMU_FILES: dict = {}     # sha256 -> local path of the FMU in this process
@@ -173,14 +259,19 @@ def _point(p: dict, driver) -> tuple[dict, Dimensionless | None]:
     start = time.perf_counter()
     n = driver.n_modules
     row = {name: math.nan for name in results(n)[:1 + n]}
-    row.update(switches=None, converged=None, V_averaging=math.nan, error=None)
+    row.update(switches=None, converged=None, method=None, fallback=None, V_averaging=math.nan, error=None)
     params = None
+    method = p.get("method", "settling")
     try:
         params = Dimensionless(eps=p["eps"], beta=p["beta"], Omega=p["Omega"], k=p["k"],
                                phi=tuple(p[f"phi{i}0"] for i in range(1, n + 1)))
         periods = int(p["periods"]) if float(p["periods"]).is_integer() else p["periods"]
-        s = steady_state(params, t_settle=p["t_settle"], periods=periods, fmu=driver)
-        row.update(V=s.V, switches=s.switches, converged=s.converged,
+        s = steady_point(params, t_settle=p["t_settle"], periods=periods, method=method, fmu=driver)
+        switches = s.switches
+        if s.method == "shooting":   # the orbit's count per pT, as many periods as a window
+            switches = int(round(s.switches * periods / s.orbit["periods"]))
+        row.update(V=s.V, switches=switches, converged=s.converged, method=s.method,
+                   fallback=s.message if s.method != method else None,
                    **{f"stuck_fraction_{i + 1}": f for i, f in enumerate(s.stuck_fraction)})
     except Exception as e:
         row["error"] = f"{type(e).__name__}: {e}"
@@ -281,9 +372,10 @@ def _digest(frame: pd.DataFrame) -> bytes:
     return h.hexdigest().encode()
 
 
-def _write(frame: pd.DataFrame, path: Path, sha: str) -> None:
+def _write(frame: pd.DataFrame, path: Path, sha: str, method: str) -> None:
     table = pa.Table.from_pandas(frame, preserve_index=False)
-    table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode(), _DIGEST: _digest(frame)})
+    table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode(), _METHOD: method.encode(),
+                                           _DIGEST: _digest(frame)})
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     pq.write_table(table, tmp)
     os.replace(tmp, path)   # atomic: readers see the old file or the whole new one
@@ -295,14 +387,16 @@ def _frame(rows: list, points: list, n_modules: int) -> pd.DataFrame:
     res["switches"] = res["switches"].astype("Int64")
     res["converged"] = res["converged"].astype("boolean")
     # through Arrow, so the returned table has exactly the dtypes read_parquet gives;
-    # `error` is a string column even when every point succeeded
+    # `error` (and method, fallback) are string columns even when every value is empty
     table = pa.Table.from_pandas(pd.concat([frame, res], axis=1), preserve_index=False)
-    i = table.schema.get_field_index("error")
-    return table.set_column(i, "error", table["error"].cast(pa.string())).to_pandas()
+    for name in STRINGS:
+        i = table.schema.get_field_index(name)
+        table = table.set_column(i, name, table[name].cast(pa.string()))
+    return table.to_pandas()
 
 
-def _load_done(out: Path, parts: Path, sha: str, n_modules: int) -> dict:
-    """Finished points of earlier runs: key -> result row."""
+def _load_done(out: Path, parts: Path, sha: str, n_modules: int, method: str) -> dict:
+    """Finished points of earlier runs of this FMU and method: key -> result row."""
     files = sorted(parts.glob("part-*.parquet")) if parts.is_dir() else []
     # files being written when a run was killed
     for tmp in [*out.parent.glob(f".{out.name}.*.tmp"), *(parts.glob(".*.tmp") if parts.is_dir() else [])]:
@@ -320,18 +414,22 @@ def _load_done(out: Path, parts: Path, sha: str, n_modules: int) -> dict:
             os.replace(f, aside)
             warnings.warn(f"{f} is damaged ({e}); moved to {aside.name}, its points are recomputed")
             continue
-        if meta.get(_META, b"").decode() != sha:
+        # another FMU, another method, or an older layout of the columns
+        if (meta.get(_META, b"").decode() != sha or meta.get(_METHOD, b"settling").decode() != method
+                or not set(results(n_modules)) <= set(frame.columns)):
             stale += 1
             continue
         done.update(zip(_keys(frame, parameters(n_modules)), frame[results(n_modules)].to_dict("records")))
     if stale:
-        warnings.warn(f"{stale} earlier result file(s) under {out} came from a different FMU; recomputing")
+        warnings.warn(f"{stale} earlier result file(s) under {out} came from a different FMU, method or "
+                      "version; recomputing")
     return done
 
 
 def _lost(chunk: list, e: BaseException, n_modules: int) -> list:
     row = {name: math.nan for name in results(n_modules)}
-    row.update(switches=None, converged=None, error=f"worker failed: {type(e).__name__}: {e}")
+    row.update(switches=None, converged=None, method=None, fallback=None,
+               error=f"worker failed: {type(e).__name__}: {e}")
     return [dict(row) for _ in chunk]
 
 
@@ -433,9 +531,11 @@ class _OutputLock:
 
 def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", workers: int | None = None,
               scheduler: str | None = None, quiet: bool = False, fmu_path=None,
-              chunk_size: int | None = None, retries: int = 2) -> pd.DataFrame:
+              chunk_size: int | None = None, retries: int = 2, method: str = "settling") -> pd.DataFrame:
     """Run every point of `table`; the full result table in the input order.
 
+    method: "settling" or "shooting" (the orbit where `steady_point` trusts it); part of
+    the identity of `out`'s rows, so a resumed sweep never mixes the two.
     executor: "serial", "processes" (`workers` local processes, default all cores)
     or "dask" (given `scheduler`, e.g. "tcp://host:8786"; implied by it).
     attrs: "computed" points run now, "reused" taken from `out`, "lost" with a worker that
@@ -447,23 +547,29 @@ def run_sweep(table: pd.DataFrame, out=None, executor: str = "processes", worker
         raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if executor == "dask" and not scheduler:
         raise ValueError("the dask executor needs a scheduler address")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     path, data, sha, n = _fmu_file(fmu_path)
     table = complete(table, n)
     out = Path(out) if out is not None else None
     if out is None:
-        return _run(table, None, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries)
+        return _run(table, None, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries,
+                    method)
     _writable(out)
     with _OutputLock(out):
-        return _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries)
+        return _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries,
+                    method)
 
 
-def _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries) -> pd.DataFrame:
+def _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, chunk_size, retries,
+         method) -> pd.DataFrame:
     names = list(parameters(n))
     keys = _keys(table, names)
     parts = out.with_name(out.name + ".parts") if out else None
-    done = _load_done(out, parts, sha, n) if out else {}
+    done = _load_done(out, parts, sha, n, method) if out else {}
     reused = sum(k in done for k in set(keys))
-    todo = {k: p for k, p in zip(keys, table.to_dict("records")) if k not in done}
+    # each point carries the method to its worker (_run_chunk's signature stays (sha, points))
+    todo = {k: {**p, "method": method} for k, p in zip(keys, table.to_dict("records")) if k not in done}
     if out:
         parts.mkdir(parents=True, exist_ok=True)
     lost = 0   # points whose worker died: in the returned table, never on disk
@@ -474,7 +580,7 @@ def _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, ch
         for points, rows, persist in runs:
             done.update(zip((_key(p[name] for name in names) for p in points), rows))
             if persist and out:
-                _write(_frame(rows, points, n), parts / f"part-{time.time_ns()}-{os.getpid()}.parquet", sha)
+                _write(_frame(rows, points, n), parts / f"part-{time.time_ns()}-{os.getpid()}.parquet", sha, method)
             lost += 0 if persist else len(points)
             bar.update(len(points))
     result = _frame([done[k] for k in keys], table.to_dict("records"), n)
@@ -482,7 +588,7 @@ def _run(table, out, executor, workers, scheduler, quiet, path, data, sha, n, ch
         warnings.warn(f"{lost} point(s) lost with their worker; the parts under {parts} are kept: "
                       "run the sweep again to retry them")
     elif out:
-        _write(result, out, sha)
+        _write(result, out, sha, method)
         shutil.rmtree(parts, ignore_errors=True)   # only now: the consolidated file holds them
     result.attrs.update(computed=len(todo), reused=reused, lost=lost)
     return result

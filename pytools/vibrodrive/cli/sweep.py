@@ -7,8 +7,13 @@
 --grid options make a product grid, the first varying slowest.  --table CSV gives
 the points explicitly instead (one column per parameter).  Parameters given
 nowhere take the paper's defaults.  Restarting a killed sweep with the same --out
-computes only the missing points.  Points that fail are reported in the `error`
-column and counted in the summary; they do not change the exit status.
+computes only the missing points (of the same --method: rows of the other are
+recomputed, never mixed).  Points that fail are reported in the `error` column and
+counted in the summary; they do not change the exit status.
+
+--method shooting takes each point's stable periodic orbit when the run from rest is
+seen to approach it, and settles the point otherwise; columns `method` and `fallback`
+say which method gave each V and why shooting was not used.
 """
 from __future__ import annotations
 
@@ -20,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from ..fmu.driver import fmu_chain_length
-from ..sweep import PARAMETERS, SweepError, complete, grid, parameters, run_sweep
+from ..sweep import METHODS, PARAMETERS, SweepError, complete, grid, parameters, run_sweep
 from ._common import Parser, UsageError, number, parse_linspace
 
 _workers_type = number(int, at_least=1)
@@ -117,7 +122,7 @@ def run(args) -> int:
     try:
         result = run_sweep(table, out=args.out, executor=executor, workers=args.workers,
                            scheduler=args.scheduler, quiet=args.quiet, fmu_path=args.fmu,
-                           chunk_size=args.chunk_size)
+                           chunk_size=args.chunk_size, method=args.method)
     except FileNotFoundError as e:
         _fail(f"--fmu: {e}")
     except SweepError as e:   # output not writable, or another sweep is writing it
@@ -126,8 +131,9 @@ def run(args) -> int:
     lost = result.attrs.get("lost", 0)
     where = (f"{lost} lost with their worker, finished parts kept beside {args.out}: run again to retry them"
              if lost else f"wrote {args.out}")
+    fell_back = f", {int(result['fallback'].notna().sum())} settled instead" if args.method == "shooting" else ""
     print(f"{len(result)} points ({result.attrs['computed']} computed, {result.attrs['reused']} reused "
-          f"from earlier runs), {int(failed.sum())} failed; {where}")
+          f"from earlier runs), {int(failed.sum())} failed{fell_back}; {where}")
     if failed.any():
         print(f"first failure: {result.loc[failed.idxmax(), 'error']}", file=sys.stderr)
     return 0
@@ -142,6 +148,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--grid", action="append", metavar="NAME=START:STOP:COUNT",
                    help="sweep a parameter over numpy.linspace(START, STOP, COUNT); repeatable (product)")
     p.add_argument("--table", metavar="CSV", help="explicit points: a CSV file with one column per parameter")
+    p.add_argument("--method", choices=METHODS, default="settling",
+                   help="settling: from rest for t_settle, then `periods` periods (default); shooting: the "
+                        "stable periodic orbit where the run from rest is seen to approach it, else settling")
     p.add_argument("--out", required=True, help="Parquet file to write (parts are kept beside it while running)")
     p.add_argument("--workers", type=_workers_type, help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="ADDR", help="run on a Dask cluster, e.g. tcp://host:8786")
