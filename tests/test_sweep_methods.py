@@ -16,7 +16,7 @@ from vibrodrive.parameters import Dimensionless, ParameterError
 def test_shooting_is_trusted_on_the_lines_and_agrees_with_long_settling(fmu, k, phi):
     p = Dimensionless(k=k, phi=phi)
     s = sweep.steady_point(p, method="shooting", fmu=fmu)
-    assert s.method == "shooting", s.message
+    assert s.method == "shooting" and "the run from rest approaches it" in s.message, s.message
     # measured on the 128-point lines (benchmarks/sweep_methods.py): at most 1.5e-8 from 6000 units
     assert abs(s.V - steady_state(p, t_settle=6000.0, fmu=fmu).V) < 1e-6
 
@@ -24,13 +24,14 @@ def test_shooting_is_trusted_on_the_lines_and_agrees_with_long_settling(fmu, k, 
 def test_an_orbit_the_run_from_rest_does_not_approach_is_refused(fmu):
     p = Dimensionless(k=0.25, phi=(2.5, 0.0, 3.0))
     orbit = sweep.steady_point(p, method="shooting", fmu=fmu).orbit
-    assert sweep.approaches_from_rest(p, orbit, 300.0, fmu) is None
+    n, why = sweep.approaches_from_rest(p, orbit, 300.0, fmu)
+    assert why is None and n % sweep.CHECK_WINDOW == 0 and n < 300.0 / p.period
     # the same orbit displaced (as another attractor would be): the distance does not shrink
     moved = dict(orbit, z=[z + 0.3 for z in orbit["z"]])
-    why = sweep.approaches_from_rest(p, moved, 300.0, fmu)
-    assert why and "did not approach" in why
+    n, why = sweep.approaches_from_rest(p, moved, 300.0, fmu)
+    assert n == 52 and "did not approach" in why     # every period up to t = 300
     # the true orbit, but another switching pattern: not the orbit's neighbourhood
-    assert sweep.approaches_from_rest(p, dict(orbit, switches=[s + 1 for s in orbit["switches"]]), 300.0, fmu)
+    assert sweep.approaches_from_rest(p, dict(orbit, switches=[s + 1 for s in orbit["switches"]]), 300.0, fmu)[1]
 
 
 def test_too_short_a_run_to_confirm_the_orbit_falls_back_to_settling(fmu):

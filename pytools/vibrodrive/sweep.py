@@ -179,9 +179,9 @@ _CHECK_OUTPUTS = ([f"module[{i}].x" for i in (1, 2, 3)] + [f"module[{i}].v" for 
 
 
 def approaches_from_rest(params: Dimensionless, orbit: dict, t_max: float, fmu: FMUDriver,
-                         tolerance: float = 1e-8) -> str | None:
-    """None when the run from rest approaches `orbit` (PeriodicOrbit.to_dict) by the rule
-    above within t_max; otherwise why not."""
+                         tolerance: float = 1e-8) -> tuple[int, str | None]:
+    """(periods run from rest, None) when that run approaches `orbit` (PeriodicOrbit.to_dict)
+    by the rule above within t_max; otherwise (periods run, why not)."""
     p = int(orbit["periods"])
     T = p * params.period
     z_star = np.asarray(orbit["z"], float)
@@ -202,10 +202,10 @@ def approaches_from_rest(params: Dimensionless, orbit: dict, t_max: float, fmu: 
         last = sw
         if n % CHECK_WINDOW == 0:
             if pattern and far <= CONTRACTION * previous and (far <= near or far <= 1e-6):
-                return None
+                return n * p, None
             previous, far, pattern = far, 0.0, True
-    return (f"the run from rest did not approach the orbit of period {p}T by t = {n_max * T:.0f} "
-            f"(distance {previous:.1e} in the last {CHECK_WINDOW} periods)")
+    return n_max * p, (f"the run from rest did not approach the orbit of period {p}T by t = {n_max * T:.0f} "
+                       f"(distance {previous:.1e} in the last {CHECK_WINDOW} periods)")
 
 
 def steady_point(params: Dimensionless, t_settle: float = 1500.0, periods: int = 20,
@@ -223,8 +223,9 @@ def steady_point(params: Dimensionless, t_settle: float = 1500.0, periods: int =
     s = steady_state_by(params, t_settle=t_settle, periods=periods, method="shooting", fmu=fmu)
     if s.method != "shooting":          # no stable orbit: already settled, and says so
         return s
-    why = approaches_from_rest(params, s.orbit, t_settle, fmu)
+    n, why = approaches_from_rest(params, s.orbit, t_settle, fmu)
     if why is None:
+        s.message += f"; the run from rest approaches it (checked over {n} periods)"
         return s
     r = steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
     r.message = f"shooting not trusted ({why}): settled instead"

@@ -6,7 +6,9 @@
 
 Pipeline: (1) one FMU sweep (`vibrodrive.sweep.run_sweep`) holding every V_s point of
 Figs. 2, 5, 16 and the k-scans behind Results (1)/(2), split afterwards into one Parquet
-file per figure; (2) the averaging curves along the same lines (`theory.averaging.solve_line`);
+file per figure; each V_s is the stable periodic orbit found by shooting where the run
+from rest is seen to approach it, settled from rest otherwise (`sweep.steady_point`,
+Config.method; the `method` and `fallback` columns say which, per point); (2) the averaging curves along the same lines (`theory.averaging.solve_line`);
 (3) sampled steady windows of the FMU for the time-history figures 3, 4, 6-15, 17, 18;
 (4) the paper's own method, fixed-step RK4 with h = 0.01 (`rk4.py`), against the FMU;
 (5) the figures (`figures`); (6) the claims (`claims`), evaluated from the numbers above,
@@ -29,7 +31,7 @@ import pandas as pd
 from ...fmu.simulation import sample_window, steady_state
 from ...parameters import N_MODULES, PAPER, Dimensionless
 from ...rules import averaging_window, correlation
-from ...sweep import grid, run_sweep
+from ...sweep import METHODS, grid, run_sweep, steady_point
 from ...theory.averaging import eta_from_averaging, solve, solve_line
 from . import claims, figures, report
 from .cases import CASES, KSCAN_POINTS, LINES, PHASE_SHIFT_POINTS, PHASE_SHIFTS, PHI30_FAMILY, fminus08, params_of
@@ -55,6 +57,10 @@ class Config:
     n_rk4_line: int             # RK4 points along the Fig. 2(a) line
     rk4_h_study: tuple          # extra step sizes for the Fig. 17 pair (convergence)
     workers: int | None = None
+    # V_s of the sweeps, the Fig. 17 pair and the phase shifts: "shooting" (the orbit where
+    # steady_point trusts it) or "settling".  The time histories are from-rest windows
+    # and RK4 is compared window to window: both settle whatever this says.
+    method: str = "shooting"
 
 
 FULL = Config("full", n_line=181, k_family=tuple(np.round(np.arange(0.05, 0.951, 0.05), 2)),
@@ -140,10 +146,13 @@ def run_sweeps(cfg: Config, sweeps_dir: Path) -> dict[str, pd.DataFrame]:
     # resumes from them; a run that completes removes it, so a later run never
     # reuses results of older Python code (the cache is keyed by the FMU only).
     resume = sweeps_dir / f".{cfg.name}-sweep-in-progress.parquet"
-    res = run_sweep(table, out=resume, executor="processes", workers=cfg.workers)
+    res = run_sweep(table, out=resume, executor="processes", workers=cfg.workers, method=cfg.method)
     resume.unlink(missing_ok=True)
     res["set"] = sets
     bad = res["error"].notna().sum()
+    if cfg.method == "shooting":
+        print(f"    {int((res['method'] == 'shooting').sum())} points by shooting, "
+              f"{int(res['fallback'].notna().sum())} settled instead", flush=True)
     if bad:
         print(f"    WARNING: {bad} points failed, e.g. {res.loc[res['error'].notna(), 'error'].iloc[0]}")
     sweeps_dir.mkdir(parents=True, exist_ok=True)
@@ -313,7 +322,7 @@ def checks(cfg: Config) -> dict:
     for k, phi in PHASE_SHIFT_POINTS:
         def one(ph):
             p = params_of(k, ph)
-            V = steady_state(p, cfg.t_settle, cfg.periods).V
+            V = steady_point(p, cfg.t_settle, cfg.periods, cfg.method).V
             best = solve(p.eps, p.beta, p.Omega, p.k, p.phi).nearest_stable(V)
             return tuple(ph), V, None if best is None else best.V
         shifted = [tuple((x + d) % TWO_PI for x in phi) for d in PHASE_SHIFTS]
@@ -349,10 +358,12 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="coarse grids and short windows (< 1 min)")
     ap.add_argument("--out", type=Path, default=Path("results"), help="output directory (default results/)")
     ap.add_argument("--workers", type=int, default=None, help="sweep worker processes (default: all cores)")
+    ap.add_argument("--method", choices=METHODS, default="shooting",
+                    help="V_s of the sweeps: shooting (the periodic orbit where the run from rest is seen to "
+                         "approach it, else settling; default) or settling (from rest, as before)")
     args = ap.parse_args(argv)
     cfg = QUICK if args.quick else FULL
-    if args.workers:
-        cfg = Config(**{**cfg.__dict__, "workers": args.workers})
+    cfg = Config(**{**cfg.__dict__, "method": args.method, **({"workers": args.workers} if args.workers else {})})
     out = args.out
     fig_dir, sweeps_dir = out / "figures", out / "sweeps"
     fig_dir.mkdir(parents=True, exist_ok=True)
@@ -368,8 +379,8 @@ def main(argv=None) -> int:
         wins = histories(cfg)
     for name, paper in (("uncontrolled", 0.107), ("optimal", 0.45)):
         k, phi = CASES[name]
-        r = steady_state(params_of(k, phi), cfg.t_settle, cfg.periods)
-        print(f"    Fig. 17 {name}: k = {k}, phi = {phi}: V_s = {r.V:.5f} (paper {paper})", flush=True)
+        r = steady_point(params_of(k, phi), cfg.t_settle, cfg.periods, cfg.method)
+        print(f"    Fig. 17 {name}: k = {k}, phi = {phi}: V_s = {r.V:.5f} by {r.method} (paper {paper})", flush=True)
     with prog.step("RK4 h = 0.01 (the paper's method) vs FMU"):
         rk4 = rk4_study(cfg, prog)
     with prog.step("averaging k scan, shifted phases"):
@@ -385,7 +396,7 @@ def main(argv=None) -> int:
         found = claims.build_claims(sweeps=sweeps, avg_pts=avg_pts, avg_lines=avg_lines, wins=wins,
                                     rk4=rk4, cfg=cfg, checks=extra)
         report.write_report(out / "REPORT.md", found, cfg=cfg, figures=made, timings=prog.times,
-                            total=prog.total, fig_dir=fig_dir, wins=wins)
+                            total=prog.total, fig_dir=fig_dir, wins=wins, sweeps=sweeps)
     n_agree = sum(c.verdict == "agreed" for c in found)
     print(f"{len(made)} figures in {fig_dir}/, {len(found)} claims ({n_agree} agreed, "
           f"{len(found) - n_agree} disagreed) in {out / 'REPORT.md'}; total {prog.total:.1f}s", flush=True)

@@ -11,7 +11,20 @@ def _cell(s: str) -> str:
     return str(s).replace("|", "\\|").replace("\n", " ")
 
 
-def write_report(path: Path, claims, *, cfg, figures, timings, total, fig_dir: Path, wins=None) -> None:
+def _methods(cfg, sweeps) -> str:
+    """How the V_s of the sweeps were computed, with the count of points left to settling."""
+    if getattr(cfg, "method", "settling") != "shooting" or not sweeps:
+        return "V_s of every sweep point settled from rest (`sweep.steady_point`, method settling)."
+    n = sum(len(f) for f in sweeps.values())
+    fell = sum(int(f["fallback"].notna().sum()) for f in sweeps.values())
+    return (f"V_s of the sweep points, the Fig. 17 pair and the phase shifts: the stable periodic orbit by shooting "
+            f"where the run from rest is seen to approach it, else settled from rest (`sweep.steady_point`); "
+            f"{n - fell} of {n} sweep points by shooting, {fell} settled instead. The time histories are "
+            "from-rest windows, and RK4 is compared with the FMU window to window: both settle.")
+
+
+def write_report(path: Path, claims, *, cfg, figures, timings, total, fig_dir: Path, wins=None,
+                 sweeps=None) -> None:
     path = Path(path)
     agreed = [x for x in claims if x.verdict == "agreed"]
     dis = [x for x in claims if x.verdict != "agreed"]
@@ -24,7 +37,8 @@ def write_report(path: Path, claims, *, cfg, figures, timings, total, fig_dir: P
          "(`rk4.py`; stick handled naively at step ends, see its docstring).", "",
          f"Runs: V_s window t = {cfg.t_settle:g} + {cfg.periods} excitation periods; lines of Figs. 2 and 5 with "
          f"{cfg.n_line} points; Fig. 16 family k = {', '.join(f'{k:g}' for k in cfg.k_family)} with "
-         f"{cfg.n_family} points in phi10; RK4 window t = {cfg.rk4_t_settle:g} + {cfg.rk4_periods} periods.", "",
+         f"{cfg.n_family} points in phi10; RK4 window t = {cfg.rk4_t_settle:g} + {cfg.rk4_periods} periods. "
+         + _methods(cfg, sweeps), "",
          "## Rules", "", "Every claim is of one kind, and every kind is judged by one rule "
          "(`vibrodrive.paper.fang_xu_2012.claims.RULES`, each implemented once):", ""]
     L += [f"- **{kind}**: {rule}" for kind, rule in RULES.items()]
