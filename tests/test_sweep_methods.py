@@ -46,7 +46,7 @@ def test_too_short_a_run_to_confirm_the_orbit_falls_back_to_settling(fmu):
 
 def test_method_columns_and_identity_of_the_output(tmp_path, fmu_path):
     out = tmp_path / "line.parquet"
-    # t_settle = 100: the point at phi10 = 0 cannot be confirmed, the one at 3 is (contraction ~0.03 per window)
+    # t_settle = 200: the point at phi10 = 0 cannot be confirmed, the one at 3 is (contraction ~0.03 per window)
     table = sweep.grid({"k": 0.25, "phi20": 0.0, "phi30": 3.0, "t_settle": 200.0, "periods": 4.0},
                        {"phi10": [0.0, 3.0]})
     shot = sweep.run_sweep(table, out=out, executor="serial", quiet=True, fmu_path=fmu_path, method="shooting")
@@ -75,3 +75,12 @@ def test_cli_method_option(capsys, tmp_path, fmu_path):
     assert "2 points (2 computed, 0 reused from earlier runs), 0 failed, 1 settled instead" in capsys.readouterr().out
     assert sweep_main(argv + ["--method", "newton"]) == 2
     assert "invalid choice: 'newton'" in capsys.readouterr().err
+
+
+def test_shooting_that_breaks_down_is_a_fallback_not_an_error(fmu, monkeypatch):
+    def broken(*a, **kw):
+        raise IndexError("index 0 is out of bounds")   # as LinearFlow once raised at k = 0.05
+    monkeypatch.setattr(sweep, "steady_state_by", broken)
+    p = Dimensionless(k=0.25, phi=(3.0, 0.0, 3.0))
+    s = sweep.steady_point(p, t_settle=100.0, periods=4, method="shooting", fmu=fmu)
+    assert s.method == "settling" and s.message.startswith("shooting failed (IndexError")

@@ -167,13 +167,16 @@ def _keys(table: pd.DataFrame, names) -> list:
 # max|z_n - z*| to the orbit is at most CONTRACTION times the previous window's
 # (contraction) and at most NEAR times the orbit's size max|z*| (its neighbourhood).
 # A run from rest approaching another attractor keeps its distance (ratio -> 1) and
-# fails.  The run goes window by window up to t_settle, never longer than settling;
-# if no window passes, the point is settled.  Measured on the lines of Figs. 2(a)
-# and 5(a) (benchmarks/sweep_methods.py): windows of 16 periods shrink the distance by
-# 0.3-0.6 from the start, the check passes after 2-5 windows.
+# fails.  The run goes window by window up to CHECK_BUDGET * t_settle (where it needs
+# longer than t_settle to come near the orbit, settling at t_settle has not converged
+# either: k = 0.05, phi = (0.873, 0, 3.1) needs 336 periods, and 1500 units of settling
+# are 1.3e-5 short); if no window passes, the point is settled.  Measured on the lines
+# of Figs. 2(a) and 5(a) (benchmarks/sweep_methods.py): windows of 16 periods shrink the
+# distance by 0.3-0.6 from the start, the check passes after 2-5 windows.
 CHECK_WINDOW = 16
 CONTRACTION = 0.9
 NEAR = 0.1
+CHECK_BUDGET = 2.0
 _CHECK_OUTPUTS = ([f"module[{i}].x" for i in (1, 2, 3)] + [f"module[{i}].v" for i in (1, 2, 3)]
                   + [f"module[{i}].switches" for i in (1, 2, 3)])
 
@@ -220,10 +223,17 @@ def steady_point(params: Dimensionless, t_settle: float = 1500.0, periods: int =
     fmu = fmu or driver()
     if method == "settling":
         return steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
-    s = steady_state_by(params, t_settle=t_settle, periods=periods, method="shooting", fmu=fmu)
+    try:
+        s = steady_state_by(params, t_settle=t_settle, periods=periods, method="shooting", fmu=fmu)
+    except (ParameterError, FMUError):  # the point's own fault: settling would fail the same way
+        raise
+    except Exception as e:              # shooting broke down: not the point's fault, settle it
+        r = steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
+        r.message = f"shooting failed ({type(e).__name__}: {e}): settled instead"
+        return r
     if s.method != "shooting":          # no stable orbit: already settled, and says so
         return s
-    n, why = approaches_from_rest(params, s.orbit, t_settle, fmu)
+    n, why = approaches_from_rest(params, s.orbit, CHECK_BUDGET * t_settle, fmu)
     if why is None:
         s.message += f"; the run from rest approaches it (checked over {n} periods)"
         return s
