@@ -1,11 +1,11 @@
 """Sweeps by shooting (issue 9): steady_point's rule, the method and fallback columns, and the
 method as part of a sweep file's identity."""
-import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
 from vibrodrive import sweep
 from vibrodrive.cli.sweep import main as sweep_main
+from vibrodrive.fmu.driver import FMUDriver
 from vibrodrive.fmu.simulation import steady_state
 from vibrodrive.parameters import Dimensionless, ParameterError
 
@@ -84,3 +84,10 @@ def test_shooting_that_breaks_down_is_a_fallback_not_an_error(fmu, monkeypatch):
     p = Dimensionless(k=0.25, phi=(3.0, 0.0, 3.0))
     s = sweep.steady_point(p, t_settle=100.0, periods=4, method="shooting", fmu=fmu)
     assert s.method == "settling" and s.message.startswith("shooting failed (IndexError")
+
+
+def test_shooting_on_another_chain_settles_and_says_why(five_module_fmu):
+    with FMUDriver(five_module_fmu) as five:
+        s = sweep.steady_point(Dimensionless(k=0.25, phi=(0.0,) * 5), t_settle=10.0, periods=2,
+                               method="shooting", fmu=five)
+    assert s.method == "settling" and "three modules, this FMU has 5" in s.message

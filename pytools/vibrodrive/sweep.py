@@ -221,8 +221,11 @@ def steady_point(params: Dimensionless, t_settle: float = 1500.0, periods: int =
     if method not in METHODS:
         raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
     fmu = fmu or driver()
-    if method == "settling":
-        return steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
+    if method == "settling" or fmu.n_modules != 3:
+        s = steady_state(params, t_settle=t_settle, periods=periods, fmu=fmu)
+        if method != "settling":        # the orbits are the paper's three-module chain's
+            s.message = f"shooting is for three modules, this FMU has {fmu.n_modules}: settled instead"
+        return s
     try:
         s = steady_state_by(params, t_settle=t_settle, periods=periods, method="shooting", fmu=fmu)
     except (ParameterError, FMUError):  # the point's own fault: settling would fail the same way
