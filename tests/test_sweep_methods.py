@@ -91,3 +91,18 @@ def test_shooting_on_another_chain_settles_and_says_why(five_module_fmu):
         s = sweep.steady_point(Dimensionless(k=0.25, phi=(0.0,) * 5), t_settle=10.0, periods=2,
                                method="shooting", fmu=five)
     assert s.method == "settling" and "three modules, this FMU has 5" in s.message
+
+
+def test_a_file_written_before_methods_existed_is_reused_as_settled(tmp_path, fmu_path):
+    out = tmp_path / "old.parquet"
+    table = sweep.grid({"k": 0.25, "phi30": 3.0, "t_settle": 50.0, "periods": 2.0}, {"phi10": [0.0, 1.0]})
+    first = sweep.run_sweep(table, out=out, executor="serial", quiet=True, fmu_path=fmu_path)
+    # the layout of before: no method columns, no method in the metadata, a digest of the rest
+    old = first.drop(columns=["method", "fallback"])
+    sweep._write(old, out, sweep._fmu_file(fmu_path)[2], "settling")
+    t = pq.read_table(out)
+    pq.write_table(t.replace_schema_metadata({k: v for k, v in t.schema.metadata.items()
+                                              if k != b"vibrodrive.method"}), out)
+    again = sweep.run_sweep(table, out=out, executor="serial", quiet=True, fmu_path=fmu_path)
+    assert again.attrs["reused"] == 2 and (again["method"] == "settling").all()
+    assert again.drop(columns="seconds").equals(first.drop(columns="seconds"))

@@ -428,7 +428,10 @@ def _load_done(out: Path, parts: Path, sha: str, n_modules: int, method: str) ->
             os.replace(f, aside)
             warnings.warn(f"{f} is damaged ({e}); moved to {aside.name}, its points are recomputed")
             continue
-        # another FMU, another method, or an older layout of the columns
+        if _METHOD not in meta and "method" not in frame:   # written before methods existed: settled
+            frame["method"] = np.where(frame["error"].isna(), "settling", None)
+            frame["fallback"] = None
+        # another FMU, another method, or another layout of the columns
         if (meta.get(_META, b"").decode() != sha or meta.get(_METHOD, b"settling").decode() != method
                 or not set(results(n_modules)) <= set(frame.columns)):
             stale += 1
