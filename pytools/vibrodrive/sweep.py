@@ -386,7 +386,7 @@ def _digest(frame: pd.DataFrame) -> bytes:
     return h.hexdigest().encode()
 
 
-def _write(frame: pd.DataFrame, path: Path, sha: str, method: str) -> None:
+def _write(frame: pd.DataFrame, path: Path, sha: str, method: str = "settling") -> None:
     table = pa.Table.from_pandas(frame, preserve_index=False)
     table = table.replace_schema_metadata({**table.schema.metadata, _META: sha.encode(), _METHOD: method.encode(),
                                            _DIGEST: _digest(frame)})
