@@ -172,7 +172,8 @@ def _keys(table: pd.DataFrame, names) -> list:
 # either: k = 0.05, phi = (0.873, 0, 3.1) needs 336 periods, and 1500 units of settling
 # are 1.3e-5 short); if no window passes, the point is settled.  Measured on the lines
 # of Figs. 2(a) and 5(a) (benchmarks/sweep_methods.py): windows of 16 periods shrink the
-# distance by 0.3-0.6 from the start, the check passes after 2-5 windows.
+# distance by 0.3-0.6 from the start; the check passes after 2-6 windows (32-96
+# periods, against 283 for settling at 1500; 32 points of each line).
 CHECK_WINDOW = 16
 CONTRACTION = 0.9
 NEAR = 0.1
