@@ -196,3 +196,14 @@ def test_sensitivities_switched_off_at_a_communication_point_read_zero(fmu, orbi
     assert not fmu.get(SENSITIVITY_OUTPUTS).any()
     with pytest.raises(FMUError, match="must be 0 or 1"):
         fmu.set_tunable({"sensitivities": -1})
+
+
+def test_linear_flow_handles_a_switch_just_before_the_end(orbits):
+    """A switch within 1e-12 of a cell before the end of a propagation left an empty grid
+    (IndexError in LinearFlow._first_root, seen at k = 0.05, phi = (3.665, 0, 3.1))."""
+    orbit = orbits["stick-slip"]
+    flow = LinearFlow(orbit.params)
+    first = flow.propagate(orbit.z, orbit.params.period).events[0]
+    short = flow.propagate(orbit.z, first.t + 1e-13 * flow.h)
+    assert len(short.events) == 1 and short.events[0].t == pytest.approx(first.t, abs=1e-12)
+    assert np.isfinite(short.J).all()

@@ -260,7 +260,9 @@ class LinearFlow:
             rest = duration - t
             if rest <= 0:
                 break
-            n = min(int(math.ceil(rest / self.h - 1e-12)), self.grid)
+            # at least one cell: a remainder below 1e-12 h (a switch just before the end)
+            # still needs its indicators checked, and an empty grid has no first cell
+            n = max(1, min(int(math.ceil(rest / self.h - 1e-12)), self.grid))
             hit = self._first_root(Y, md, rest, n, near, t)
             tau = min(rest, n * self.h) if hit is None else hit[0]
             E = self._expm(md, tau)
