@@ -6,7 +6,7 @@ studies live in `vibrodrive.dynamics.figures`, apart from the library."""
 from ..fmu.simulation import steady_state as settle
 from ..parameters import ParameterError
 from .basins import basins
-from .continuation import Branch, continue_orbit, follow
+from .continuation import Branch, arclength, continue_orbit, follow
 from .orbits import PeriodicOrbit, StroboscopicMap, shoot, steady_state_shooting
 from .poincare import section_from, section_from_rest
 
@@ -24,5 +24,5 @@ def steady_state(params, t_settle: float = 1500.0, periods: int = 20, *, method:
     raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
 
 
-__all__ = ["METHODS", "Branch", "PeriodicOrbit", "StroboscopicMap", "basins", "continue_orbit", "follow",
+__all__ = ["METHODS", "Branch", "PeriodicOrbit", "StroboscopicMap", "arclength", "basins", "continue_orbit", "follow",
            "section_from", "section_from_rest", "settle", "shoot", "steady_state", "steady_state_shooting"]

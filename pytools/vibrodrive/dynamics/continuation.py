@@ -19,8 +19,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .orbits import LinearFlow, PeriodicOrbit, shoot
-from ..parameters import Dimensionless
+from .orbits import LinearFlow, PeriodicOrbit, StroboscopicMap, shoot
+from ..fmu.simulation import driver
+from ..parameters import N_MODULES, Dimensionless
 
 PARAMETERS = ("Omega", "k", "phi1", "phi2", "phi3")
 
@@ -48,6 +49,8 @@ class Branch:
     orbits: list = field(default_factory=list)
     labels: list = field(default_factory=list)    # (index, value, kind, detail)
     message: str = ""
+    method: str = "natural"
+    arclength: list = field(default_factory=list)   # pseudo-arclength s of each point (method "arclength")
 
     @property
     def V(self) -> np.ndarray:
@@ -58,7 +61,8 @@ class Branch:
         return np.array([o.stable for o in self.orbits])
 
     def to_dict(self) -> dict:
-        return {"parameter": self.parameter, "message": self.message,
+        return {"parameter": self.parameter, "message": self.message, "method": self.method,
+                "arclength": [float(s) for s in self.arclength],
                 "points": [{"value": float(v), **o.to_dict()} for v, o in zip(self.values, self.orbits)],
                 "labels": [{"index": i, "value": float(v), "kind": k, "detail": d}
                            for i, v, k, d in self.labels]}
@@ -82,17 +86,22 @@ def _crossings(m0: np.ndarray, m1: np.ndarray) -> list[tuple[str, str]]:
     return out
 
 
-def label_step(o0: PeriodicOrbit, o1: PeriodicOrbit) -> list[tuple[str, str]]:
+def pattern_labels(o0: PeriodicOrbit, o1: PeriodicOrbit) -> list[tuple[str, str]]:
+    """Sliding bifurcations between two orbits: the switching pattern changes, or grazing starts."""
     labels = []
     s0, s1 = signature(o0), signature(o1)
     if s0 != s1:
         labels.append(("pattern", f"switches {list(s0[0])} -> {list(s1[0])}, sticking modules "
                                   f"{[i + 1 for i, s in enumerate(s0[1]) if s]} -> "
                                   f"{[i + 1 for i, s in enumerate(s1[1]) if s]}"))
-    labels += _crossings(o0.multipliers, o1.multipliers)
     if o1.grazing and not o0.grazing:
         labels.append(("grazing", str(o1.grazing[0])))
     return labels
+
+
+def label_step(o0: PeriodicOrbit, o1: PeriodicOrbit) -> list[tuple[str, str]]:
+    labels = pattern_labels(o0, o1)
+    return labels[:1] + _crossings(o0.multipliers, o1.multipliers) + labels[1:]
 
 
 def follow(params: Dimensionless, name: str, values, fmu=None, periods: int = 1,
@@ -180,3 +189,441 @@ def bifurcation_over_Omega(params: Dimensionless, pieces=((0.5, 0.97), (1.03, 1.
     """V_s of the periodic orbit over Omega, one followed branch per piece between the
     resonances Omega = 1 and sqrt 3 (where the undamped chain has no bounded orbit)."""
     return [follow(params, "Omega", np.linspace(a, b, n), fmu=fmu) for a, b in pieces]
+
+
+# ---------------------------------------------------------------------------
+# Pseudo-arclength continuation: turns round folds (limit points)
+
+@dataclass
+class ArcPoint:
+    """A point of a branch of fixed points of a map z -> P(z, lam)."""
+    z: np.ndarray
+    lam: float
+    s: float                  # arclength from the start (weighted norm)
+    tangent: np.ndarray       # unit tangent (dz, dlam) in the weighted norm, oriented along the branch
+    J: np.ndarray             # dP/dz at the point
+    fixed: tuple              # coordinates the map pins (a stuck module's v_i): not unknowns
+    iterations: int           # corrector iterations
+    payload: object = None    # what the problem attaches (a PeriodicOrbit for the FMU)
+
+    @property
+    def multipliers(self) -> np.ndarray:
+        m = np.linalg.eigvals(self.J)
+        return m[np.argsort(-np.abs(m))]
+
+
+@dataclass
+class ArcResult:
+    points: list = field(default_factory=list)
+    labels: list = field(default_factory=list)    # (index, lam, kind, detail)
+    message: str = ""
+
+
+class SmoothMap:
+    """A map given by Python functions, for pseudo_arclength (and its tests):
+    P(z, lam) -> z', and optionally its Jacobian dP/dz (else central differences)."""
+
+    def __init__(self, P, n: int, jacobian=None, h: float = 1e-6):
+        self.P, self.n, self._J, self.h = P, int(n), jacobian, h
+
+    def evaluate(self, z, lam):
+        return np.asarray(self.P(np.asarray(z, float), float(lam)), float), ()
+
+    def jacobian(self, z, lam):
+        if self._J is not None:
+            return np.asarray(self._J(z, lam), float)
+        E = np.eye(self.n) * self.h
+        return np.column_stack([(self.evaluate(z + e, lam)[0] - self.evaluate(z - e, lam)[0]) / (2 * self.h)
+                                for e in E])
+
+    def dlam(self, z, lam):
+        return (self.evaluate(z, lam + self.h)[0] - self.evaluate(z, lam - self.h)[0]) / (2 * self.h)
+
+    def point(self, z, lam):
+        return self.jacobian(z, lam), None
+
+
+def _tangent(A, b, fixed, w, prev=None, direction=1.0):
+    """Unit null vector of [A | b] (A = dP/dz - I) over the free coordinates, in the
+    weighted norm |dz|^2 + w dlam^2, oriented along `prev` (or with sign(dlam) = direction)."""
+    n = len(b)
+    free = [j for j in range(n) if j not in fixed]
+    cols = free + [n]
+    M = np.column_stack([A[np.ix_(free, free)], b[free]])
+    sq = np.ones(len(cols))
+    sq[-1] = 1.0 / np.sqrt(w)                 # columns in the scaled unknowns
+    _, _, Vt = np.linalg.svd(M * sq)
+    t = np.zeros(n + 1)
+    t[cols] = Vt[-1] * sq
+    W = np.ones(n + 1)
+    W[-1] = w
+    t /= np.sqrt(t @ (W * t))
+    ref = (prev @ (W * t)) if prev is not None else direction * t[-1]
+    return -t if ref < 0 else t
+
+
+def _correct(problem, z, lam, c, target, A, b, tol, max_iter, recompute=0.3):
+    """Newton on [P(z, lam) - z = 0 over the free coordinates; c . (z, lam) = target].
+
+    A = dP/dz - I and b = dP/dlam start as given (the last point's: a chord step) and
+    are recomputed exactly where a step cuts the residual by less than `recompute`.
+    Coordinates the map pins (a module it leaves stuck) are set to 0 and drop out.
+    Returns (z, lam, fixed, iterations) or None."""
+    n = len(z)
+    z = np.array(z, float)
+    lam = float(lam)
+    Pz, fixed = problem.evaluate(z, lam)
+    need = A is None
+    for it in range(max_iter + 1):
+        r = Pz - z
+        g = c[:n] @ z + c[n] * lam - target
+        merit = max(np.abs(r).max(), abs(g))
+        if np.abs(r).max() <= tol and abs(g) <= tol and all(z[j] == 0.0 for j in fixed):
+            return z, lam, tuple(fixed), it
+        if it == max_iter:
+            return None
+        if need:
+            A = problem.jacobian(z, lam) - np.eye(n)
+            b = problem.dlam(z, lam)
+        free = [j for j in range(n) if j not in fixed]
+        du = np.zeros(n + 1)
+        fx = list(fixed)
+        du[fx] = -z[fx]
+        K = np.zeros((len(free) + 1, len(free) + 1))
+        K[:-1, :-1] = A[np.ix_(free, free)]
+        K[:-1, -1] = b[free]
+        K[-1, :-1] = c[free]
+        K[-1, -1] = c[n]
+        rhs = np.concatenate([-r[free] - A[np.ix_(free, fx)] @ du[fx], [-g - c[fx] @ du[fx]]])
+        try:
+            x = np.linalg.solve(K, rhs)
+        except np.linalg.LinAlgError:
+            x = np.linalg.lstsq(K, rhs, rcond=None)[0]
+        du[free] = x[:-1]
+        du[n] = x[-1]
+        step, ok = 1.0, False
+        for _ in range(6):                    # backtracking on the map's residual
+            zn, ln = z + step * du[:n], lam + step * du[n]
+            zn[fx] = 0.0
+            try:
+                Pn, fn = problem.evaluate(zn, ln)
+            except (ValueError, RuntimeError):  # outside the parameter's domain
+                step *= 0.5
+                continue
+            mn = max(np.abs(Pn - zn).max(), abs(c[:n] @ zn + c[n] * ln - target))
+            if mn < merit:
+                ok = True
+                break
+            step *= 0.5
+        if not ok:
+            return None
+        need = mn > recompute * merit
+        z, lam, Pz, fixed = zn, ln, Pn, fn
+    return None
+
+
+def _counts(mu, margin=1e-7):
+    """Real multipliers beyond +1, beyond -1, and all multipliers outside the circle."""
+    real = np.abs(mu.imag) <= 1e-9 * np.maximum(1.0, np.abs(mu))
+    out = np.abs(mu) > 1 + margin
+    return int((real & out & (mu.real > 0)).sum()), int((real & out & (mu.real < 0)).sum()), int(out.sum())
+
+
+def multiplier_labels(mu0, mu1, turned: bool) -> list[tuple[str, str]]:
+    """Bifurcations between two points of a branch from their Floquet multipliers:
+    a real multiplier through +1 (a fold when the parameter turned, else a branch point),
+    through -1 (flip) or a complex pair through the circle (Neimark-Sacker)."""
+    (p0, m0, o0), (p1, m1, o1) = _counts(mu0), _counts(mu1)
+    out = []
+
+    def near(mu, target):
+        return mu[np.argmin(np.abs(mu - target))]
+
+    if (p0 - p1) % 2:
+        mu = near(mu1, 1.0)
+        out.append(("fold" if turned else "branch point",
+                    f"real multiplier through +1 (nearest {mu.real:.6g}{mu.imag:+.2g}j)"))
+    if (m0 - m1) % 2:
+        mu = near(mu1, -1.0)
+        out.append(("flip", f"real multiplier through -1 (nearest {mu.real:.6g}{mu.imag:+.2g}j)"))
+    c0, c1 = o0 - p0 - m0, o1 - p1 - m1
+    if c0 != c1 and (o1 - o0) == (c1 - c0):
+        cplx = mu1[np.abs(mu1.imag) > 1e-9]
+        mu = cplx[np.argmin(np.abs(np.abs(cplx) - 1))] if len(cplx) else mu1[0]
+        out.append(("Neimark-Sacker", f"complex pair {mu.real:.4g}{abs(mu.imag):+.4g}j "
+                                      f"{'leaves' if c1 > c0 else 'enters'} the unit circle"))
+    return out
+
+
+def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min: float = 1e-5,
+                     ds_max: float | None = None, max_steps: int = 400, direction: float = 1.0,
+                     parameter_scale: float = 1.0, tol: float = 1e-9, max_iter: int = 8,
+                     max_angle: float = 0.3, locate_folds: bool = True) -> ArcResult:
+    """Pseudo-arclength continuation of fixed points of z -> P(z, lam) from (z0, lam0).
+
+    Predictor: the unit tangent, the null vector of [dP/dz - I | dP/dlam].  Corrector:
+    Newton on the bordered system [P(z, lam) - z; t . W (u - u0) - ds] (u = (z, lam),
+    W = diag(1, ..., 1, 1/parameter_scale^2): a parameter change of parameter_scale
+    weighs like a unit change of the state).  The step ds grows by 1.5 after a
+    correction in at most 3 iterations, shrinks after a slow one, and is halved after a
+    failed correction or a tangent that turned by more than max_angle (radians), down
+    to ds_min.  Ends at a bound of lam (landing on it exactly), after max_steps points,
+    or when the corrector fails at ds_min.
+
+    A fold (limit point) is where the lam-component of the tangent changes sign; it is
+    located by regula falsi on that component along the arclength and inserted as a
+    point.  `problem` has evaluate(z, lam) -> (P(z), pinned coordinates), jacobian,
+    dlam (dP/dlam) and point(z, lam) -> (dP/dz, payload)."""
+    lo, hi = (float(x) for x in bounds)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ValueError(f"bounds must be finite with lower < upper, got ({lo}, {hi})")
+    if not (np.isfinite(ds) and ds > 0):
+        raise ValueError(f"the step ds must be > 0, got {ds}")
+    if not lo <= lam0 <= hi:
+        raise ValueError(f"the start {lam0:g} lies outside the bounds ({lo:g}, {hi:g})")
+    if not parameter_scale > 0:
+        raise ValueError(f"parameter_scale must be > 0, got {parameter_scale}")
+    ds_min = min(ds_min, ds)
+    ds_max = ds_max or 10 * ds
+    w = 1.0 / parameter_scale ** 2
+    n = len(z0)
+    Wt = np.ones(n + 1)
+    Wt[-1] = w
+    res = ArcResult()
+    got = _correct(problem, z0, lam0, np.eye(n + 1)[n], lam0, None, None, tol, 2 * max_iter)
+    if got is None:
+        res.message = f"no fixed point at the start lam = {lam0:g}"
+        return res
+    z, lam, fixed, it = got
+
+    def make_point(z, lam, fixed, it, s, prev):
+        J, payload = problem.point(z, lam)
+        b = problem.dlam(z, lam)
+        A = J - np.eye(n)
+        t = _tangent(A, b, fixed, w, prev, direction)
+        return ArcPoint(z, lam, s, t, J, fixed, it, payload), A, b
+
+    pt, A, b = make_point(z, lam, fixed, it, 0.0, None)
+    res.points.append(pt)
+    h = float(ds)
+    end = None
+    while len(res.points) < max_steps:
+        p0 = res.points[-1]
+        u0 = np.append(p0.z, p0.lam)
+        c = Wt * p0.tangent
+        up = u0 + h * p0.tangent
+        got = _correct(problem, up[:n], up[n], c, c @ u0 + h, A, b, tol, max_iter)
+        if got is not None and not lo <= got[1] <= hi:
+            # beyond a bound: land on it, from the predictor's crossing of the bound
+            bound = hi if got[1] > hi else lo
+            frac = (bound - p0.lam) / (got[1] - p0.lam)
+            ub = u0 + frac * (np.append(got[0], got[1]) - u0)
+            gb = _correct(problem, ub[:n], bound, np.eye(n + 1)[n], bound, A, b, tol, max_iter)
+            if gb is not None:
+                s1 = p0.s + np.sqrt((np.append(gb[0], gb[1]) - u0) @ (Wt * (np.append(gb[0], gb[1]) - u0)))
+                pt, A, b = make_point(*gb, s1, p0.tangent)
+                _step_labels(res, p0, pt)
+                res.points.append(pt)
+                end = f"reached the bound {bound:g}"
+                break
+            got = None
+        if got is None:
+            h *= 0.5
+            if h < ds_min:
+                end = f"corrector failed with a step below {ds_min:g} at lam = {p0.lam:.6g}"
+                break
+            continue
+        pt, A1, b1 = make_point(*got, p0.s + h, p0.tangent)
+        if pt.tangent @ (Wt * p0.tangent) < np.cos(max_angle) and h > 2 * ds_min:
+            h *= 0.5                      # turned too sharply: a shorter step
+            continue
+        fp = None
+        if locate_folds and p0.tangent[n] * pt.tangent[n] < 0:
+            fp = _locate_fold(problem, p0, pt, h, c, A, b, tol, max_iter, make_point)
+        if fp is not None:
+            _step_labels(res, p0, fp, located_fold=True)
+            res.points.append(fp)
+            _step_labels(res, fp, pt, near_fold=True)
+        else:
+            _step_labels(res, p0, pt)
+        res.points.append(pt)
+        A, b = A1, b1
+        h = min(1.5 * h, ds_max) if pt.iterations <= 3 else (h if pt.iterations <= 5 else 0.5 * h)
+        h = max(h, ds_min)
+    else:
+        end = f"{max_steps} points"
+    last = res.points[-1]
+    res.labels.append((len(res.points) - 1, last.lam, "end", end))
+    res.message = (f"{len(res.points)} points, arclength {last.s:.4g}, lam from {res.points[0].lam:.6g} "
+                   f"to {last.lam:.6g}: {end}")
+    return res
+
+
+def _step_labels(res: ArcResult, p0: ArcPoint, p1: ArcPoint, located_fold: bool = False,
+                 near_fold: bool = False) -> None:
+    """Labels of the step p0 -> p1 (p1 about to be appended).  A fold is labelled from the
+    tangent (its parameter component changes sign), so a real multiplier through +1
+    labels a branch point only where the parameter does not turn."""
+    n = len(p1.z)
+    i = len(res.points)
+    turned = p0.tangent[n] * p1.tangent[n] < 0
+    if located_fold:
+        mu = p1.multipliers
+        near = mu[np.argmin(np.abs(mu - 1.0))]
+        res.labels.append((i, p1.lam, "fold", f"limit point (tangent dlam = {p1.tangent[n]:.1e}); "
+                                              f"multiplier nearest +1: {near.real:.6g}{near.imag:+.2g}j"))
+    elif turned and not near_fold:
+        res.labels.append((i, p1.lam, "fold", "the parameter turns within this step (not located)"))
+    for kind, detail in multiplier_labels(p0.multipliers, p1.multipliers, turned or located_fold or near_fold):
+        if kind != "fold":
+            res.labels.append((i, p1.lam, kind, detail))
+
+
+def _locate_fold(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, iters: int = 6):
+    """The point between p0 and p1 (arclength 0 < s < h from p0 along p0's tangent)
+    where the lam-component of the tangent vanishes: regula falsi (Illinois)."""
+    n = len(p0.z)
+    u0 = np.append(p0.z, p0.lam)
+    sa, fa, sb, fb = 0.0, p0.tangent[n], h, p1.tangent[n]
+    best, side = None, 0
+    scale = max(abs(fa), abs(fb))
+    for _ in range(iters):
+        s = (sa * fb - sb * fa) / (fb - fa)
+        up = u0 + s * p0.tangent
+        got = _correct(problem, up[:n], up[n], c, c @ u0 + s, A, b, tol, max_iter)
+        if got is None:
+            break
+        pt, _, _ = make_point(*got, p0.s + s, p0.tangent)
+        best = pt
+        f = pt.tangent[n]
+        if abs(f) <= 1e-6 * scale:
+            break
+        if f * fa > 0:
+            sa, fa = s, f
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            sb, fb = s, f
+            if side == 1:
+                fa *= 0.5
+            side = 1
+    return best
+
+
+class OrbitMap:
+    """The FMU's stroboscopic map P^p as a function of (z, lam) for pseudo_arclength.
+
+    Residuals from the FMU (orbits.StroboscopicMap); dP/dz exact (orbits.LinearFlow);
+    dP/dlam by a central difference of the FMU map in lam with step h (relative to
+    max(1, |lam|); one-sided at the edge of the parameter's domain, e.g. k = 0).  The FMU
+    map is smooth in lam to about 1e-8 at h = 1e-6 and its tolerance 1e-10.  A module the
+    map leaves stuck at the sampling instant pins its v_i at 0."""
+
+    def __init__(self, params: Dimensionless, name: str, periods: int = 1, fmu=None,
+                 tolerance: float = 1e-10, tol: float = 1e-9, h: float = 1e-5):
+        with_parameter(params, name, parameter_value(params, name))     # checks the name
+        self.params, self.name, self.periods = params, name, int(periods)
+        self.fmu = fmu or driver()
+        self.tolerance, self.tol, self.h = tolerance, tol, h
+        self.n = N_MODULES + 2
+        self._flows: dict = {}
+
+    def _at(self, lam):
+        got = self._flows.get(lam)
+        if got is None:
+            p = with_parameter(self.params, self.name, lam)
+            got = (p, StroboscopicMap(p, self.periods, self.tolerance, self.fmu), None)
+            if len(self._flows) > 8:
+                self._flows.clear()
+            self._flows[lam] = got
+        return got
+
+    def _flow(self, lam):
+        p, pmap, flow = self._at(lam)
+        if flow is None:
+            flow = LinearFlow(p)
+            self._flows[lam] = (p, pmap, flow)
+        return flow
+
+    def evaluate(self, z, lam):
+        _, pmap, _ = self._at(float(lam))
+        val = pmap(z)
+        return val.z, tuple(2 + i for i, m in enumerate(val.modes) if m == 0)
+
+    def jacobian(self, z, lam):
+        p, pmap, _ = self._at(float(lam))
+        return self._flow(float(lam)).propagate(z, pmap.duration).J
+
+    def dlam(self, z, lam):
+        h = self.h * max(1.0, abs(lam))
+        vals = []
+        for d in (h, -h):
+            try:
+                vals.append((d, self.evaluate(z, lam + d)[0]))
+            except ValueError:        # lam - h outside the domain (k < 0, Omega <= 0)
+                pass
+        if len(vals) == 2:
+            return (vals[0][1] - vals[1][1]) / (2 * h)
+        d, P1 = vals[0]
+        return (P1 - self.evaluate(z, lam)[0]) / d
+
+    def point(self, z, lam):
+        """The PeriodicOrbit at a corrected point (shoot from it: it is a fixed point
+        already, so this costs one map evaluation and the exact monodromy matrix)."""
+        p, _, _ = self._at(float(lam))
+        o = shoot(p, z0=z, periods=self.periods, tol=self.tol, tolerance=self.tolerance, settle_starts=(),
+                  fmu=self.fmu, flow=self._flow(float(lam)), max_iter=4)
+        if not o.converged:
+            raise RuntimeError(f"no orbit at {self.name} = {lam:g} from the corrected point")
+        return o.monodromy, o
+
+
+def parameter_value(params: Dimensionless, name: str) -> float:
+    if name in ("Omega", "k"):
+        return float(getattr(params, name))
+    if name in ("phi1", "phi2", "phi3"):
+        return float(params.phi[int(name[-1]) - 1])
+    raise ValueError(f"cannot continue in {name!r}: choose from {', '.join(PARAMETERS)}")
+
+
+def arclength(params: Dimensionless, name: str, bounds, ds: float = 0.02, direction: float = 1.0,
+              fmu=None, periods: int = 1, max_steps: int = 400, ds_min: float = 1e-5,
+              ds_max: float | None = None, parameter_scale: float = 1.0, first: PeriodicOrbit | None = None,
+              max_angle: float = 0.3) -> Branch:
+    """Pseudo-arclength continuation of the periodic orbit at `params` in `name` within
+    `bounds`, starting in the direction sign(direction) of the parameter; turns round
+    folds and labels them (see pseudo_arclength), and labels changes of the switching
+    pattern and grazing as `follow` does.  The start is shot from the default starts
+    (or `first`)."""
+    if name not in PARAMETERS:
+        raise ValueError(f"cannot continue in {name!r}: choose from {', '.join(PARAMETERS)}")
+    lam0 = parameter_value(params, name)
+    lo, hi = (float(x) for x in bounds)
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ValueError(f"bounds must be finite with lower < upper, got ({lo}, {hi})")
+    if not lo <= lam0 <= hi:
+        raise ValueError(f"the start {name} = {lam0:g} lies outside the bounds ({lo:g}, {hi:g})")
+    if not (np.isfinite(ds) and ds > 0):
+        raise ValueError(f"the step ds must be > 0, got {ds}")
+    problem = OrbitMap(params, name, periods, fmu)
+    br = Branch(name, method="arclength")
+    o = first if first is not None else shoot(params, periods=periods, fmu=problem.fmu)
+    if not o.converged:
+        br.message = f"no orbit at the start {name} = {lam0:g}"
+        return br
+    res = pseudo_arclength(problem, o.z, lam0, (lo, hi), ds=ds, ds_min=ds_min, ds_max=ds_max,
+                           max_steps=max_steps, direction=direction, parameter_scale=parameter_scale,
+                           tol=problem.tol, max_angle=max_angle)
+    for i, pt in enumerate(res.points):
+        br.values.append(pt.lam)
+        br.orbits.append(pt.payload)
+        br.arclength.append(pt.s)
+        if i:
+            prev = res.points[i - 1].payload
+            for kind, detail in pattern_labels(prev, pt.payload):
+                br.labels.append((i, pt.lam, kind, detail))
+    br.labels += res.labels
+    br.labels.sort(key=lambda l: l[0])
+    br.message = res.message.replace("lam", name)
+    return br

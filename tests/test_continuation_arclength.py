@@ -1,0 +1,110 @@
+"""Pseudo-arclength continuation (issue 9 item 3): turning round folds, labelling
+bifurcations, agreeing with natural-parameter continuation on the FMU, error paths."""
+import json
+
+import numpy as np
+import pytest
+
+from vibrodrive import cli
+from vibrodrive.dynamics.continuation import (SmoothMap, arclength, follow, multiplier_labels,
+                                              pseudo_arclength)
+from vibrodrive.parameters import Dimensionless
+
+
+def fold_map(z, lam):
+    """Fixed points on the parabola lam = 1 - z1^2, z2 = z1/2: a fold at lam = 1, stable
+    below it (z1 < 0, multiplier 1 + z1), unstable above."""
+    return z + 0.5 * np.array([lam - 1.0 + z[0] ** 2, 0.5 * z[0] - z[1]])
+
+
+def test_turns_round_a_known_fold_and_labels_it():
+    res = pseudo_arclength(SmoothMap(fold_map, 2), np.array([-1.0, -0.5]), 0.0, (-0.5, 1.5), ds=0.1)
+    lam = np.array([p.lam for p in res.points])
+    z1 = np.array([p.z[0] for p in res.points])
+    assert np.abs(lam - (1.0 - z1 ** 2)).max() < 1e-8          # every point on the curve
+    folds = [(i, v) for i, v, kind, _ in res.labels if kind == "fold"]
+    assert len(folds) == 1 and folds[0][1] == pytest.approx(1.0, abs=1e-7)
+    fold = res.points[folds[0][0]]
+    assert abs(fold.z[0]) < 1e-4 and np.abs(fold.multipliers - 1.0).min() < 1e-4
+    # round the fold onto the unstable upper half, down to the lower bound
+    assert lam[-1] == pytest.approx(-0.5) and z1[-1] == pytest.approx(np.sqrt(1.5))
+    assert lam.max() <= 1.0 + 1e-9 and np.all(np.diff([p.s for p in res.points]) > 0)
+    assert res.labels[-1][2] == "end" and "bound" in res.labels[-1][3]
+    # no branch point is reported where the multiplier passes +1 at the fold
+    assert not any(kind == "branch point" for _, _, kind, _ in res.labels)
+
+
+@pytest.mark.parametrize("kind, P", [
+    # z = 0 for every lam; multiplier 1 + lam through +1 without a turn: transcritical
+    ("branch point", lambda z, lam: z + z * (lam - z)),
+    # multiplier -(1 + lam) through -1 at lam = 0
+    ("flip", lambda z, lam: -(1.0 + lam) * z + z ** 3),
+    # a rotation by 1 rad scaled by 1 + lam: a complex pair through the circle at lam = 0
+    ("Neimark-Sacker", lambda z, lam: (1.0 + lam) * np.array([[np.cos(1.0), -np.sin(1.0)],
+                                                              [np.sin(1.0), np.cos(1.0)]]) @ z),
+])
+def test_labels_branch_point_flip_and_neimark_sacker(kind, P):
+    n = 2 if kind == "Neimark-Sacker" else 1
+    res = pseudo_arclength(SmoothMap(P, n), np.zeros(n), -0.3, (-0.3, 0.3), ds=0.05)
+    got = [(v, k) for _, v, k, _ in res.labels if k != "end"]
+    assert len(got) == 1 and got[0][1] == kind
+    i = next(i for i, _, k, _ in res.labels if k == kind)
+    assert res.points[i - 1].lam < 0.0 <= res.points[i].lam       # labelled at the crossing
+
+
+def test_multiplier_labels_ignore_a_collision_outside_the_circle():
+    # two real multipliers beyond +1 meet and become a complex pair: no bifurcation
+    assert multiplier_labels(np.array([1.5, 1.3, 0.2]), np.array([1.4 + 0.1j, 1.4 - 0.1j, 0.2]), False) == []
+
+
+def test_arclength_agrees_with_natural_continuation_on_the_fmu(fmu):
+    """A short stretch without folds: the same orbits as `follow` at the same Omega."""
+    base = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))
+    br = arclength(base, "Omega", (1.1, 1.14), ds=0.05, fmu=fmu)
+    assert br.method == "arclength" and br.values[-1] == pytest.approx(1.14, abs=1e-12)
+    assert np.all(np.diff(br.values) > 0) and len(br.values) >= 3
+    assert not any(k == "fold" for _, _, k, _ in br.labels)
+    nat = follow(base, "Omega", br.values, fmu=fmu)
+    assert np.abs(br.V - nat.V).max() < 1e-8
+    d = br.to_dict()
+    assert d["method"] == "arclength" and len(d["arclength"]) == len(d["points"])
+
+
+@pytest.mark.parametrize("name, bounds, ds, match", [
+    ("beta", (1.0, 1.2), 0.02, "cannot continue in 'beta'"),
+    ("Omega", (1.0, 1.2), 0.0, "ds must be > 0"),
+    ("Omega", (1.2, 1.0), 0.02, "lower < upper"),
+    ("Omega", (1.0, float("nan")), 0.02, "finite"),
+    ("Omega", (1.2, 1.5), 0.02, "outside the bounds"),
+])
+def test_arclength_error_paths(name, bounds, ds, match):
+    with pytest.raises(ValueError, match=match):
+        arclength(Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1)), name, bounds, ds=ds)
+
+
+def test_pseudo_arclength_error_paths():
+    m = SmoothMap(fold_map, 2)
+    with pytest.raises(ValueError, match="ds must be > 0"):
+        pseudo_arclength(m, np.array([-1.0, -0.5]), 0.0, (-0.5, 1.5), ds=-0.1)
+    with pytest.raises(ValueError, match="lower < upper"):
+        pseudo_arclength(m, np.array([-1.0, -0.5]), 0.0, (1.0, 1.0))
+    with pytest.raises(ValueError, match="parameter_scale"):
+        pseudo_arclength(m, np.array([-1.0, -0.5]), 0.0, (-0.5, 1.5), parameter_scale=0.0)
+    # no fixed point near the start (lam = 2 is beyond the fold): said, not raised
+    res = pseudo_arclength(m, np.array([-1.0, -0.5]), 2.0, (-0.5, 2.5))
+    assert not res.points and "no fixed point" in res.message
+
+
+def test_cli_continue_method_arclength_and_natural(fmu_path, capsys):
+    base = ["continue", "--k", "0.25", "--phi", "0", "0", "3.1", "--parameter", "Omega", "--stop", "1.12",
+            "--step", "0.05", "--json", "--fmu", str(fmu_path)]
+    assert cli.main(base + ["--method", "arclength"]) == 0
+    arc = json.loads(capsys.readouterr().out)
+    assert arc["method"] == "arclength" and arc["points"][-1]["value"] == pytest.approx(1.12)
+    assert arc["labels"][-1]["kind"] == "end"
+    assert cli.main(base + ["--bounds", "1.2", "1.0"]) == 2
+    err = capsys.readouterr().err
+    assert "lower < upper" in err and "Traceback" not in err
+    assert cli.main(base + ["--method", "natural"]) == 0
+    nat = json.loads(capsys.readouterr().out)
+    assert nat["method"] == "natural" and nat["points"][-1]["V"] == pytest.approx(arc["points"][-1]["V"], abs=1e-8)
