@@ -185,10 +185,20 @@ def continue_orbit(params: Dimensionless, name: str, stop: float, step: float = 
 
 
 def bifurcation_over_Omega(params: Dimensionless, pieces=((0.5, 0.97), (1.03, 1.70), (1.77, 2.5)),
-                           n: int = 60, fmu=None) -> list[Branch]:
+                           n: int = 60, fmu=None, method: str = "natural", ds: float = 0.05,
+                           max_steps: int = 600) -> list[Branch]:
     """V_s of the periodic orbit over Omega, one followed branch per piece between the
-    resonances Omega = 1 and sqrt 3 (where the undamped chain has no bounded orbit)."""
-    return [follow(params, "Omega", np.linspace(a, b, n), fmu=fmu) for a, b in pieces]
+    resonances Omega = 1 and sqrt 3 (where the undamped chain has no bounded orbit):
+    `n` points per piece (method "natural"), or pseudo-arclength from each piece's lower
+    end to its upper one (method "arclength", initial step ds, Omega weighted 10:1
+    against the state so that the steps stay short in Omega where the orbit changes slowly)."""
+    if method == "natural":
+        return [follow(params, "Omega", np.linspace(a, b, n), fmu=fmu) for a, b in pieces]
+    if method == "arclength":
+        fmu = fmu or driver()
+        return [arclength(params.with_(Omega=float(a)), "Omega", (a, b), ds=ds, fmu=fmu, max_steps=max_steps,
+                          parameter_scale=0.1) for a, b in pieces]
+    raise ValueError(f"method must be natural or arclength, got {method!r}")
 
 
 # ---------------------------------------------------------------------------

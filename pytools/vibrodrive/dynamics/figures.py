@@ -24,7 +24,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 
 from ..parameters import Dimensionless  # noqa: E402
 from .basins import basins  # noqa: E402
-from .continuation import Branch, bifurcation_over_Omega, follow  # noqa: E402
+from .continuation import Branch, arclength, bifurcation_over_Omega, follow  # noqa: E402
 from .orbits import shoot  # noqa: E402
 from .poincare import section_from, section_from_rest  # noqa: E402
 
@@ -53,7 +53,10 @@ def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
         for i, v, kind, detail in br.labels:
             if kind == "pattern":
                 ax.plot(v, V[i], "o", mfc="none", color="C2", ms=5, label=once("switching pattern changes"))
-            elif kind in ("fold", "flip", "Neimark-Sacker"):
+            elif kind == "fold":
+                ax.plot(v, V[i], "D", color="k", ms=6, label=once("fold (limit point)"))
+                ax.annotate(f"fold {v:.4g}", (v, V[i]), textcoords="offset points", xytext=(4, 6), fontsize=8)
+            elif kind in ("flip", "Neimark-Sacker", "branch point"):
                 ax.plot(v, V[i], "s", color="k", ms=6, label=once("multiplier crosses |mu| = 1"))
                 ax.annotate(kind, (v, V[i]), textcoords="offset points", xytext=(4, 6), fontsize=8)
             elif kind == "grazing":
@@ -76,18 +79,23 @@ def bifurcation_main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="bifurcation diagram of V_s over Omega by shooting and continuation")
     ap.add_argument("--k", type=float, default=0.25)
     ap.add_argument("--phi", type=float, nargs=3, default=(0.0, 0.0, 3.1))
-    ap.add_argument("--n", type=int, default=60, help="points per branch piece")
+    ap.add_argument("--n", type=int, default=60, help="points per branch piece (method natural)")
+    ap.add_argument("--method", choices=("arclength", "natural"), default="arclength",
+                    help="pseudo-arclength (default; turns round folds) or natural-parameter continuation")
     ap.add_argument("--out", type=Path, default=Path("results/figures/bifurcation_Omega.png"))
     args = ap.parse_args(argv)
     params = Dimensionless(k=args.k, phi=tuple(args.phi))
-    branches = bifurcation_over_Omega(params, n=args.n)
+    branches = bifurcation_over_Omega(params, n=args.n, method=args.method)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     plot_bifurcation(branches, args.out, f"k = {args.k:g}, phi = {tuple(args.phi)}, eps = {params.eps:.4g}, "
                                          f"beta = {params.beta:.4g}")
     args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in branches]))
     # and over k from 0 to 1 at the same phases
     # from k = 0.01: at k = 0 forward sliding is frictionless and the orbit is neutral
-    kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
+    if args.method == "arclength":
+        kb = [arclength(params.with_(k=0.01), "k", (0.01, 1.0), ds=0.02)]
+    else:
+        kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
     out_k = args.out.with_name(args.out.name.replace("Omega", "k"))
     plot_bifurcation(kb, out_k, f"Omega = {params.Omega:.4g}, phi = {tuple(args.phi)}")
     out_k.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in kb]))
