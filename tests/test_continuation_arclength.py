@@ -34,6 +34,21 @@ def test_turns_round_a_known_fold_and_labels_it():
     assert not any(kind == "branch point" for _, _, kind, _ in res.labels)
 
 
+def test_follows_an_s_curve_through_both_folds():
+    """Hysteresis: fixed points on lam = z^3 - z, stable for |z| > 1/sqrt 3 (multiplier
+    1 - 0.3 (3 z^2 - 1)), joined by an unstable middle part; folds at lam = -+2/(3 sqrt 3)."""
+    P = lambda z, lam: z - 0.3 * (z ** 3 - z - lam)
+    z0 = -1.3
+    res = pseudo_arclength(SmoothMap(P, 1), np.array([z0]), z0 ** 3 - z0, (-1.0, 1.0), ds=0.05)
+    folds = [v for _, v, kind, _ in res.labels if kind == "fold"]
+    assert folds == pytest.approx([2 / (3 * np.sqrt(3)), -2 / (3 * np.sqrt(3))], abs=1e-7)
+    z = np.array([p.z[0] for p in res.points])
+    stable = np.array([np.abs(p.multipliers).max() < 1 for p in res.points])
+    # stable exactly on the outer parts (the two fold points, |mu| = 1 to round-off, aside)
+    assert np.sum(stable != (np.abs(z) > 1 / np.sqrt(3))) <= 2
+    assert res.points[-1].lam == pytest.approx(1.0) and z[-1] > 1
+
+
 @pytest.mark.parametrize("kind, P", [
     # z = 0 for every lam; multiplier 1 + lam through +1 without a turn: transcritical
     ("branch point", lambda z, lam: z + z * (lam - z)),

@@ -1,15 +1,28 @@
 """Following a periodic orbit as one parameter changes (issue 9, item 3).
 
-Natural-parameter predictor-corrector: the predictor extrapolates the orbit's state z
-linearly from the last two points (secant), the corrector is `orbits.shoot` started
-there; the step grows after an easy correction and is halved after a hard or failed
-one.  Along the branch every change of the switching pattern is labelled (a module
-starting or ceasing to stick, or gaining or losing a reversal: the sliding
-bifurcations of this system), and so is every Floquet multiplier crossing the unit
-circle: a real one through +1 (fold), a real one through -1 (flip, period doubling)
-or a complex pair (Neimark-Sacker).  A natural-parameter continuation cannot turn
-round a fold: where the step falls below min_step the branch ends and the end is
-labelled.
+Two methods.
+
+* Pseudo-arclength (`arclength`, on the generic `pseudo_arclength`): the branch of fixed
+  points of P^p in (z, lam) is parametrised by its arclength in the norm
+  |dz|^2 + (dlam / parameter_scale)^2.  Predictor: the unit tangent, the null vector of
+  [dP/dz - I | dP/dlam] (by SVD).  Corrector: Newton on the bordered system
+  [P(z, lam) - z = 0; t . (u - u0) = ds], residuals from the FMU map, dP/dz the exact
+  monodromy matrix (orbits.LinearFlow), dP/dlam a central difference of the FMU map in
+  lam (the exact parameter sensitivity would need the flow's internals).  Step control on
+  the corrector's iterations and on the turn of the tangent.  A module the map leaves
+  stuck at the sampling instant pins its v_i at 0, as in orbits.shoot; those coordinates
+  drop out of the unknowns.  It turns round folds (limit points: the lam-component of
+  the tangent changes sign), locates them by regula falsi on that component and labels
+  them; a real multiplier through +1 where lam does not turn is a branch point.
+* Natural-parameter (`follow`, `continue_orbit`): the predictor extrapolates z linearly
+  from the last two points, the corrector is `orbits.shoot` at the next lam; it cannot
+  turn round a fold (where the step falls below min_step the branch ends, labelled).
+
+Along the branch every change of the switching pattern is labelled (a module starting
+or ceasing to stick, or gaining or losing a reversal: the sliding bifurcations of this
+system), grazing, and every Floquet multiplier crossing the unit circle: a real one
+through +1 (fold or branch point), through -1 (flip, period doubling) or a complex pair
+(Neimark-Sacker).
 
 Parameters that can be followed: Omega, k, phi1, phi2, phi3 (the phases phi_i0).
 """
