@@ -123,3 +123,17 @@ def test_cli_continue_method_arclength_and_natural(fmu_path, capsys):
     assert cli.main(base + ["--method", "natural"]) == 0
     nat = json.loads(capsys.readouterr().out)
     assert nat["method"] == "natural" and nat["points"][-1]["V"] == pytest.approx(arc["points"][-1]["V"], abs=1e-8)
+
+
+def test_arclength_labels_the_onset_of_sticking_along_a_phase(fmu):
+    """The sliding bifurcation of tests/test_continuation.py (module 2 starts to stick near
+    |phi10 - phi30| = pi at k = 0.75), seen by pseudo-arclength: labelled, and the orbit
+    at its end is the one natural continuation finds."""
+    base = Dimensionless(k=0.75, phi=(5.4, 0.0, 3.0))
+    br = arclength(base, "phi1", (5.4, 6.28), ds=0.05, fmu=fmu)
+    stuck2 = [o.stuck_fraction[1] > 0 for o in br.orbits]
+    assert stuck2[-1] and not stuck2[0]
+    assert any(stuck2[i - 1] != stuck2[i] for i, _, kind, _ in br.labels if kind == "pattern")
+    assert br.values[-1] == pytest.approx(6.28, abs=1e-12) and np.all(np.diff(br.values) > 0)
+    nat = follow(base, "phi1", [br.values[-1]], fmu=fmu)        # shot from its own starts
+    assert abs(nat.V[0] - br.V[-1]) < 1e-8

@@ -45,8 +45,11 @@ def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
         x = np.array(br.values)
         ok = np.array([o.converged for o in br.orbits])
         V = br.V
-        st = br.stable & ok
-        un = ~br.stable & ok
+        # stability from the multipliers alone (PeriodicOrbit.stable also says no to a grazing
+        # orbit; grazing is marked apart)
+        mu = np.array([np.abs(o.multipliers).max() if len(o.multipliers) else np.nan for o in br.orbits])
+        st = (mu < 1.0 - 1e-9) & ok
+        un = ~st & ok
         ax.plot(np.where(st, x, np.nan), np.where(st, V, np.nan), "-", color="C0", lw=1.6,
                 label=once("stable orbit"))
         ax.plot(np.where(un, x, np.nan), np.where(un, V, np.nan), "--", color="C3", lw=1.2,
@@ -95,7 +98,7 @@ def bifurcation_main(argv=None) -> int:
     # and over k from 0 to 1 at the same phases
     # from k = 0.01: at k = 0 forward sliding is frictionless and the orbit is neutral
     if args.method == "arclength":
-        kb = [arclength(params.with_(k=0.01), "k", (0.01, 1.0), ds=0.02)]
+        kb = [arclength(params.with_(k=0.01), "k", (0.01, 1.0), ds=0.02, ds_max=0.1, parameter_scale=0.1)]
     else:
         kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
     out_k = args.out.with_name(args.out.name.replace("Omega", "k"))
