@@ -185,11 +185,12 @@ def sections_main(argv=None) -> int:
 
 
 def fold_search_cases(quick: bool = False):
-    """(label, params, bounds) of the branches searched for limit points (folds): over Omega
-    at the paper's three sets with beta scaled by 1, 0.3 and 0.1, on a grid of phases at
-    k = 0.25 and 0.75 (the three pieces between the resonances), and through Omega = 1
-    where phi10 = phi30 nearly cancels the forcing of the first mode (the resonance then
-    stays bounded by friction)."""
+    """(group, params, parameter, bounds) of the branches searched for limit points (folds).
+    Over Omega: the paper's three sets with beta scaled by 1, 0.3 and 0.1; a grid of phases
+    at k = 0.25 and 0.75 (each over the three pieces between the resonances); through
+    Omega = 1 where phi10 = phi30 nearly cancels the forcing of the first mode (the
+    resonance then stays bounded by friction).  Over k from 0.01 to 1 at the paper's
+    phases and six Omega; over phi10 round the circle at k = 0.25, 0.75 and four Omega."""
     paper = [(0.25, (0.0, 0.0, 3.1)), (0.25, (0.0, 0.0, 0.0)), (0.75, (0.0, 0.0, 3.0))]
     pieces = ((0.5, 0.97), (1.03, 1.70), (1.77, 2.5))
     beta = Dimensionless().beta
@@ -197,43 +198,52 @@ def fold_search_cases(quick: bool = False):
     for bf in ((1.0,) if quick else (1.0, 0.3, 0.1)):
         for k, phi in paper:
             for lo, hi in pieces:
-                out.append((f"beta x{bf:g}", Dimensionless(k=k, phi=phi, Omega=lo).with_(beta=beta * bf), (lo, hi)))
+                out.append((f"beta x{bf:g}", Dimensionless(k=k, phi=phi, Omega=lo).with_(beta=beta * bf),
+                            "Omega", (lo, hi)))
     if not quick:
         for k in (0.25, 0.75):
             for phi2 in (0.0, 2.0):
                 for phi1 in (0.0, 1.5, 3.0, 4.5):
                     for phi3 in (1.0, 2.0, 3.0, 4.0, 5.0):
                         for lo, hi in pieces:
-                            out.append(("phase grid", Dimensionless(k=k, phi=(phi1, phi2, phi3), Omega=lo), (lo, hi)))
+                            out.append(("phase grid", Dimensionless(k=k, phi=(phi1, phi2, phi3), Omega=lo),
+                                        "Omega", (lo, hi)))
     for k, p3s in ((0.75, (0.3, 0.35, 0.36, 0.37, 0.38)), (0.25, (0.05, 0.1, 0.15, 0.2))):
         for p3 in (p3s[:1] if quick else p3s):
-            out.append(("bounded resonance", Dimensionless(k=k, phi=(0.0, 3.0, p3), Omega=0.8), (0.8, 1.25)))
+            out.append(("bounded resonance", Dimensionless(k=k, phi=(0.0, 3.0, p3), Omega=0.8), "Omega",
+                        (0.8, 1.25)))
+    for Om in ((1.1,) if quick else (0.7, 0.9, 1.1, 1.3, 1.5, 2.0)):
+        for k, phi in paper:
+            out.append(("over k", Dimensionless(k=0.01, phi=phi, Omega=Om), "k", (0.01, 1.0)))
+    for Om in ((1.1,) if quick else (0.7, 1.1, 1.5, 2.0)):
+        for k in (0.25, 0.75):
+            out.append(("over phi10", Dimensionless(k=k, phi=(0.0, 0.0, 3.0), Omega=Om), "phi1", (0.0, 2 * np.pi)))
     return out
 
 
 def fold_search_main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="search branches over Omega for limit points (folds) by "
-                                             "pseudo-arclength continuation")
-    ap.add_argument("--quick", action="store_true", help="the paper's three sets and two bounded resonances only")
+    ap = argparse.ArgumentParser(description="search branches over Omega, k and phi10 for limit points (folds) "
+                                             "by pseudo-arclength continuation")
+    ap.add_argument("--quick", action="store_true", help="a subset (16 branches): the paper's three sets over Omega, k and phi10 at Omega = 1.1")
     ap.add_argument("--max-steps", type=int, default=500)
     ap.add_argument("--out", type=Path, default=Path("results/figures/fold_search.json"))
     args = ap.parse_args(argv)
     fmu = driver()
     rows = []
-    for group, p, bounds in fold_search_cases(args.quick):
-        br = arclength(p, "Omega", bounds, ds=0.05, fmu=fmu, max_steps=args.max_steps, parameter_scale=0.1)
+    for group, p, name, bounds in fold_search_cases(args.quick):
+        br = arclength(p, name, bounds, ds=0.05, fmu=fmu, max_steps=args.max_steps, parameter_scale=0.1)
         mu = [float(np.abs(o.multipliers).max()) for o in br.orbits]
         turns = int(sum(np.diff(np.sign(np.diff(br.values))) != 0)) if len(br.values) > 2 else 0
-        row = {"group": group, "k": p.k, "beta": p.beta, "phi": list(p.phi), "bounds": list(bounds),
-               "points": len(br.values), "Omega_end": br.values[-1] if br.values else None,
+        row = {"group": group, "k": p.k, "beta": p.beta, "Omega": p.Omega, "phi": list(p.phi), "parameter": name,
+               "bounds": list(bounds), "points": len(br.values), "end": br.values[-1] if br.values else None,
                "V_max": float(br.V.max()) if br.orbits else None,
                "max_abs_multiplier": max(mu) if mu else None,
                "outside_unit_circle": int(sum(m > 1 + 1e-7 for m in mu)),
                "direction_reversals": turns,
                "labels": [(float(v), kind) for _, v, kind, _ in br.labels if kind not in ("pattern", "grazing")]}
         rows.append(row)
-        print(f"{group:18s} k={p.k:<5g} beta={p.beta:.4g} phi={p.phi} {bounds}: {len(br.values)} points to "
-              f"Omega = {row['Omega_end']:.6g}, max|mu| = {row['max_abs_multiplier']:.6f}, "
+        print(f"{group:18s} k={p.k:<5g} beta={p.beta:.4g} Omega={p.Omega:<5g} phi={p.phi} {name} in {bounds}: "
+              f"{len(br.values)} points to {row['end']:.6g}, max|mu| = {row['max_abs_multiplier']:.6f}, "
               f"{row['outside_unit_circle']} outside, reversals {turns}, labels {row['labels']}", flush=True)
     folds = [r for r in rows if any(k == "fold" for _, k in r["labels"])]
     print(f"{len(rows)} branches, {sum(r['points'] for r in rows)} orbits, {len(folds)} with a fold, "
