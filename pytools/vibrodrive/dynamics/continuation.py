@@ -381,7 +381,8 @@ def multiplier_labels(mu0, mu1, turned: bool) -> list[tuple[str, str]]:
 def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min: float = 1e-5,
                      ds_max: float | None = None, max_steps: int = 400, direction: float = 1.0,
                      parameter_scale: float = 1.0, tol: float = 1e-9, max_iter: int = 8,
-                     max_angle: float = 0.3, locate_folds: bool = True) -> ArcResult:
+                     max_angle: float = 0.3, locate_folds: bool = True, locate_changes: bool = True,
+                     change_tol: float = 1e-4) -> ArcResult:
     """Pseudo-arclength continuation of fixed points of z -> P(z, lam) from (z0, lam0).
 
     Predictor: the unit tangent, the null vector of [dP/dz - I | dP/dlam].  Corrector:
@@ -396,7 +397,10 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
     A fold (limit point) is where the lam-component of the tangent changes sign; it is
     located by regula falsi on that component along the arclength and inserted as a
     point.  `problem` has evaluate(z, lam) -> (P(z), pinned coordinates), jacobian,
-    dlam (dP/dlam) and point(z, lam) -> (dP/dz, payload)."""
+    dlam (dP/dlam) and point(z, lam) -> (dP/dz, payload); if it also has
+    signature(payload) (the switching pattern), a step across which the signature changes
+    is bisected along the arclength down to change_tol * ds and the first point past each
+    change is inserted (so a sliding bifurcation lies between two points that close)."""
     lo, hi = (float(x) for x in bounds)
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
         raise ValueError(f"bounds must be finite with lower < upper, got ({lo}, {hi})")
@@ -468,7 +472,15 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
             res.points.append(fp)
             _step_labels(res, fp, pt, near_fold=True)
         else:
-            _step_labels(res, p0, pt)
+            sig = getattr(problem, "signature", None)
+            prev = p0
+            if locate_changes and sig is not None and sig(p0.payload) != sig(pt.payload):
+                for q in _locate_changes(problem, p0, pt, h, c, A, b, tol, max_iter, make_point, sig,
+                                         change_tol * ds):
+                    _step_labels(res, prev, q)
+                    res.points.append(q)
+                    prev = q
+            _step_labels(res, prev, pt)
         res.points.append(pt)
         A, b = A1, b1
         h = min(1.5 * h, ds_max) if pt.iterations <= 3 else (h if pt.iterations <= 5 else 0.5 * h)
@@ -500,6 +512,42 @@ def _step_labels(res: ArcResult, p0: ArcPoint, p1: ArcPoint, located_fold: bool 
     for kind, detail in multiplier_labels(p0.multipliers, p1.multipliers, turned or located_fold or near_fold):
         if kind != "fold":
             res.labels.append((i, p1.lam, kind, detail))
+
+
+def _locate_changes(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, sig, s_tol, most: int = 4):
+    """Points either side of each change of sig(payload) between p0 and p1 (at arclength
+    0 < s <= h from p0 along p0's tangent), by bisection down to s_tol: the last point
+    before and the first past each change; at most `most` changes."""
+    n = len(p0.z)
+    u0 = np.append(p0.z, p0.lam)
+    target = sig(p1.payload)
+    out, s_cur, cur = [], 0.0, sig(p0.payload)
+    for _ in range(most):
+        if cur == target:
+            break
+        sa, sb, before, after = s_cur, h, None, None
+        while sb - sa > s_tol:
+            sm = 0.5 * (sa + sb)
+            up = u0 + sm * p0.tangent
+            got = _correct(problem, up[:n], up[n], c, c @ u0 + sm, A, b, tol, max_iter)
+            if got is None:
+                break
+            try:
+                _, payload = problem.point(got[0], got[1])
+            except RuntimeError:
+                break
+            if sig(payload) == cur:
+                sa, before = sm, got
+            else:
+                sb, after = sm, got
+        if after is None:
+            break                  # p1 itself is the first point past the change
+        if before is not None:
+            out.append(make_point(*before, p0.s + sa, p0.tangent)[0])
+        q = make_point(*after, p0.s + sb, p0.tangent)[0]
+        out.append(q)
+        s_cur, cur = sb, sig(q.payload)
+    return out
 
 
 def _locate_fold(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, iters: int = 6):
@@ -590,6 +638,10 @@ class OrbitMap:
             return (vals[0][1] - vals[1][1]) / (2 * h)
         d, P1 = vals[0]
         return (P1 - self.evaluate(z, lam)[0]) / d
+
+    @staticmethod
+    def signature(orbit):
+        return signature(orbit)
 
     def point(self, z, lam):
         """The PeriodicOrbit at a corrected point (shoot from it: it is a fixed point
