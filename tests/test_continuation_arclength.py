@@ -140,3 +140,15 @@ def test_arclength_labels_the_onset_of_sticking_along_a_phase(fmu):
     assert br.values[-1] == pytest.approx(6.28, abs=1e-12) and np.all(np.diff(br.values) > 0)
     nat = follow(base, "phi1", [br.values[-1]], fmu=fmu)        # shot from its own starts
     assert abs(nat.V[0] - br.V[-1]) < 1e-8
+
+
+def test_lands_on_a_bound_at_the_edge_of_the_parameter_domain():
+    """A map undefined below lam = 0 (like k < 0): the predictor may step outside, and the
+    branch still ends exactly on the bound 0."""
+    def P(z, lam):
+        if lam < 0:
+            raise ValueError("lam must be >= 0")
+        return 0.5 * z + lam
+    res = pseudo_arclength(SmoothMap(P, 1, h=1e-7), np.array([1.0]), 0.5, (0.0, 1.0), ds=0.3, direction=-1.0)
+    assert res.points[-1].lam == 0.0 and abs(res.points[-1].z[0]) < 1e-9
+    assert "bound 0" in res.labels[-1][3]

@@ -260,10 +260,27 @@ class SmoothMap:
                                 for e in E])
 
     def dlam(self, z, lam):
-        return (self.evaluate(z, lam + self.h)[0] - self.evaluate(z, lam - self.h)[0]) / (2 * self.h)
+        return _central_or_one_sided(lambda l: self.evaluate(z, l)[0], lam, self.h)
 
     def point(self, z, lam):
         return self.jacobian(z, lam), None
+
+
+def _central_or_one_sided(f, lam, h):
+    """df/dlam by a central difference, one-sided where lam -+ h leaves the domain of f
+    (k < 0, Omega <= 0 raise ValueError)."""
+    vals = []
+    for d in (h, -h):
+        try:
+            vals.append((d, f(lam + d)))
+        except ValueError:
+            pass
+    if len(vals) == 2:
+        return (vals[0][1] - vals[1][1]) / (2 * h)
+    if not vals:
+        raise ValueError(f"no difference step of {h:g} about {lam:g} stays in the domain")
+    d, f1 = vals[0]
+    return (f1 - f(lam)) / d
 
 
 def _tangent(A, b, fixed, w, prev=None, direction=1.0):
@@ -295,7 +312,10 @@ def _correct(problem, z, lam, c, target, A, b, tol, max_iter, recompute=0.3):
     n = len(z)
     z = np.array(z, float)
     lam = float(lam)
-    Pz, fixed = problem.evaluate(z, lam)
+    try:
+        Pz, fixed = problem.evaluate(z, lam)
+    except (ValueError, RuntimeError):     # outside the parameter's domain, or the FMU failed
+        return None
     need = A is None
     for it in range(max_iter + 1):
         r = Pz - z
@@ -306,8 +326,11 @@ def _correct(problem, z, lam, c, target, A, b, tol, max_iter, recompute=0.3):
         if it == max_iter:
             return None
         if need:
-            A = problem.jacobian(z, lam) - np.eye(n)
-            b = problem.dlam(z, lam)
+            try:
+                A = problem.jacobian(z, lam) - np.eye(n)
+                b = problem.dlam(z, lam)
+            except (ValueError, RuntimeError):
+                return None
         free = [j for j in range(n) if j not in fixed]
         du = np.zeros(n + 1)
         fx = list(fixed)
@@ -439,28 +462,41 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
         u0 = np.append(p0.z, p0.lam)
         c = Wt * p0.tangent
         up = u0 + h * p0.tangent
-        got = _correct(problem, up[:n], up[n], c, c @ u0 + h, A, b, tol, max_iter)
+        got = None
+        if lo <= up[n] <= hi:
+            got = _correct(problem, up[:n], up[n], c, c @ u0 + h, A, b, tol, max_iter)
+        far = up if got is None and not lo <= up[n] <= hi else None
         if got is not None and not lo <= got[1] <= hi:
-            # beyond a bound: land on it, from the predictor's crossing of the bound
-            bound = hi if got[1] > hi else lo
-            frac = (bound - p0.lam) / (got[1] - p0.lam)
-            ub = u0 + frac * (np.append(got[0], got[1]) - u0)
+            far = np.append(got[0], got[1])
+        if far is not None:
+            # beyond a bound: land on it, from where the step crosses it
+            bound = hi if far[n] > hi else lo
+            ub = u0 + (bound - p0.lam) / (far[n] - p0.lam) * (far - u0)
             gb = _correct(problem, ub[:n], bound, np.eye(n + 1)[n], bound, A, b, tol, max_iter)
             if gb is not None:
-                s1 = p0.s + np.sqrt((np.append(gb[0], gb[1]) - u0) @ (Wt * (np.append(gb[0], gb[1]) - u0)))
-                pt, A, b = make_point(*gb, s1, p0.tangent)
-                _step_labels(res, p0, pt)
-                res.points.append(pt)
-                end = f"reached the bound {bound:g}"
-                break
+                du = np.append(gb[0], gb[1]) - u0
+                try:
+                    pt, A, b = make_point(*gb, p0.s + np.sqrt(du @ (Wt * du)), p0.tangent)
+                except (RuntimeError, ValueError):
+                    pt = None
+                if pt is not None:
+                    _step_labels(res, p0, pt)
+                    res.points.append(pt)
+                    end = f"reached the bound {bound:g}"
+                    break
             got = None
-        if got is None:
+        pt = None
+        if got is not None:
+            try:
+                pt, A1, b1 = make_point(*got, p0.s + h, p0.tangent)
+            except (RuntimeError, ValueError):   # no orbit confirmed at the corrected point
+                pt = None
+        if pt is None:
             h *= 0.5
             if h < ds_min:
                 end = f"corrector failed with a step below {ds_min:g} at lam = {p0.lam:.6g}"
                 break
             continue
-        pt, A1, b1 = make_point(*got, p0.s + h, p0.tangent)
         if pt.tangent @ (Wt * p0.tangent) < np.cos(max_angle) and h > 2 * ds_min:
             h *= 0.5                      # turned too sharply: a shorter step
             continue
@@ -534,7 +570,7 @@ def _locate_changes(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, sig,
                 break
             try:
                 _, payload = problem.point(got[0], got[1])
-            except RuntimeError:
+            except (RuntimeError, ValueError):
                 break
             if sig(payload) == cur:
                 sa, before = sm, got
@@ -542,10 +578,12 @@ def _locate_changes(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, sig,
                 sb, after = sm, got
         if after is None:
             break                  # p1 itself is the first point past the change
-        if before is not None:
-            out.append(make_point(*before, p0.s + sa, p0.tangent)[0])
-        q = make_point(*after, p0.s + sb, p0.tangent)[0]
-        out.append(q)
+        try:
+            pair = ([make_point(*before, p0.s + sa, p0.tangent)[0]] if before is not None else [])
+            q = make_point(*after, p0.s + sb, p0.tangent)[0]
+        except (RuntimeError, ValueError):
+            break
+        out += pair + [q]
         s_cur, cur = sb, sig(q.payload)
     return out
 
@@ -564,7 +602,10 @@ def _locate_fold(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, iters: 
         got = _correct(problem, up[:n], up[n], c, c @ u0 + s, A, b, tol, max_iter)
         if got is None:
             break
-        pt, _, _ = make_point(*got, p0.s + s, p0.tangent)
+        try:
+            pt, _, _ = make_point(*got, p0.s + s, p0.tangent)
+        except (RuntimeError, ValueError):
+            break
         best = pt
         f = pt.tangent[n]
         if abs(f) <= 1e-6 * scale:
@@ -627,17 +668,7 @@ class OrbitMap:
         return self._flow(float(lam)).propagate(z, pmap.duration).J
 
     def dlam(self, z, lam):
-        h = self.h * max(1.0, abs(lam))
-        vals = []
-        for d in (h, -h):
-            try:
-                vals.append((d, self.evaluate(z, lam + d)[0]))
-            except ValueError:        # lam - h outside the domain (k < 0, Omega <= 0)
-                pass
-        if len(vals) == 2:
-            return (vals[0][1] - vals[1][1]) / (2 * h)
-        d, P1 = vals[0]
-        return (P1 - self.evaluate(z, lam)[0]) / d
+        return _central_or_one_sided(lambda l: self.evaluate(z, l)[0], lam, self.h * max(1.0, abs(lam)))
 
     @staticmethod
     def signature(orbit):
