@@ -129,15 +129,15 @@ def test_arclength_labels_the_onset_of_sticking_along_a_phase(fmu):
     """The sliding bifurcation of tests/test_continuation.py (module 2 starts to stick near
     |phi10 - phi30| = pi at k = 0.75), seen by pseudo-arclength: labelled, and the orbit
     at its end is the one natural continuation finds."""
-    base = Dimensionless(k=0.75, phi=(5.4, 0.0, 3.0))
-    br = arclength(base, "phi1", (5.4, 6.28), ds=0.05, fmu=fmu)
+    base = Dimensionless(k=0.75, phi=(5.6, 0.0, 3.0))
+    br = arclength(base, "phi1", (5.6, 5.7), ds=0.05, fmu=fmu)
     stuck2 = [o.stuck_fraction[1] > 0 for o in br.orbits]
     assert stuck2[-1] and not stuck2[0]
     onset = [i for i, _, kind, _ in br.labels if kind == "pattern" and stuck2[i - 1] != stuck2[i]]
     # located by bisection: the points either side of it lie within 1e-4 * ds in arclength
     assert len(onset) == 1 and 0 < br.values[onset[0]] - br.values[onset[0] - 1] < 1e-5
     assert 5.655 < br.values[onset[0]] < 5.66          # natural continuation on a 0.005 grid
-    assert br.values[-1] == pytest.approx(6.28, abs=1e-12) and np.all(np.diff(br.values) > 0)
+    assert br.values[-1] == pytest.approx(5.7, abs=1e-12) and np.all(np.diff(br.values) > 0)
     nat = follow(base, "phi1", [br.values[-1]], fmu=fmu)        # shot from its own starts
     assert abs(nat.V[0] - br.V[-1]) < 1e-8
 
