@@ -116,6 +116,9 @@ def test_cli_continue_method_arclength_and_natural(fmu_path, capsys):
     assert cli.main(base + ["--method", "arclength"]) == 0
     arc = json.loads(capsys.readouterr().out)
     assert arc["method"] == "arclength" and arc["points"][-1]["value"] == pytest.approx(1.12)
+    # weighting Omega 10:1 against the state: shorter steps in Omega, more points
+    assert cli.main(base + ["--parameter-scale", "0.1"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["points"]) > len(arc["points"])
     assert arc["labels"][-1]["kind"] == "end"
     assert cli.main(base + ["--bounds", "1.2", "1.0"]) == 2
     err = capsys.readouterr().err

@@ -41,7 +41,8 @@ def cmd_continue(args) -> int:
             start = parameter_value(params, args.parameter)
             bounds = tuple(args.bounds) if args.bounds else (min(start, args.stop), max(start, args.stop))
             br = arclength(params, args.parameter, bounds, ds=args.step, direction=np.sign(args.stop - start) or 1.0,
-                           fmu=fmu, periods=args.periods, max_steps=args.max_steps)
+                           fmu=fmu, periods=args.periods, max_steps=args.max_steps,
+                           parameter_scale=args.parameter_scale)
     except ValueError as e:
         raise UsageError(f"{args.prog}: error: {e}") from None
     if args.json:
@@ -72,9 +73,12 @@ def add_parser(sub):
                    help="arclength: the interval the parameter must stay in (default: start to --stop)")
     p.add_argument("--max-steps", type=_steps, default=400,
                    help="arclength: at most this many points (default 400)")
+    p.add_argument("--parameter-scale", type=_positive, default=1.0,
+                   help="arclength: a change of the parameter by this much weighs like a unit change of "
+                        "the state in the arclength (default 1; smaller keeps the steps in the parameter short)")
     p.add_argument("--step", type=_positive, default=0.02,
                    help="initial step (default 0.02): in the parameter (natural) or in the arclength "
-                        "|dz|^2 + dlam^2 (arclength)")
+                        "|dz|^2 + (dlam / parameter-scale)^2 (arclength)")
     p.add_argument("--periods", type=_periods, default=1, help="period multiplicity p of the orbit (default 1)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--fmu", help="path of the FMU (default: $VIBRODRIVE_FMU or build/VibroDrive_ThreeModuleSystem.fmu)")
