@@ -31,8 +31,11 @@ from .orbits import shoot  # noqa: E402
 from .poincare import section_from, section_from_rest  # noqa: E402
 
 
-def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
+def plot_bifurcation(branches: list[Branch], path, title: str = "", names=None) -> None:
+    """V_s along the branches; `names` (one per branch) gives each its own colour and a
+    legend entry, else all are one curve."""
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    colours = ["C0", "C4", "C5", "C8", "C9"]
     shown = set()
 
     def once(label):
@@ -41,7 +44,7 @@ def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
         shown.add(label)
         return label
 
-    for br in branches:
+    for j, br in enumerate(branches):
         x = np.array(br.values)
         ok = np.array([o.converged for o in br.orbits])
         V = br.V
@@ -50,8 +53,9 @@ def plot_bifurcation(branches: list[Branch], path, title: str = "") -> None:
         mu = np.array([np.abs(o.multipliers).max() if len(o.multipliers) else np.nan for o in br.orbits])
         st = (mu < 1.0 - 1e-9) & ok
         un = ~st & ok
-        ax.plot(np.where(st, x, np.nan), np.where(st, V, np.nan), "-", color="C0", lw=1.6,
-                label=once("stable orbit"))
+        colour = colours[j % len(colours)] if names else "C0"
+        ax.plot(np.where(st, x, np.nan), np.where(st, V, np.nan), "-", color=colour, lw=1.6,
+                label=once(f"stable orbit, {names[j]}" if names else "stable orbit"))
         ax.plot(np.where(un, x, np.nan), np.where(un, V, np.nan), "--", color="C3", lw=1.2,
                 label=once("unstable orbit"))
         ax.plot(x[un], V[un], ".", color="C3", ms=3)
@@ -97,12 +101,17 @@ def bifurcation_main(argv=None) -> int:
     args.out.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in branches]))
     # and over k from 0 to 1 at the same phases
     # from k = 0.01: at k = 0 forward sliding is frictionless and the orbit is neutral
-    if args.method == "arclength":
-        kb = [arclength(params.with_(k=0.01), "k", (0.01, 1.0), ds=0.02, ds_max=0.1, parameter_scale=0.1)]
-    else:
-        kb = [follow(params, "k", np.linspace(0.01, 1.0, 2 * args.n))]
+    # and at the paper's other two phase sets
+    phases = [tuple(args.phi)] + [ph for ph in ((0.0, 0.0, 0.0), (0.0, 0.0, 3.0)) if ph != tuple(args.phi)]
+    kb = []
+    for ph in phases:
+        p = params.with_(phi=ph, k=0.01)
+        if args.method == "arclength":
+            kb.append(arclength(p, "k", (0.01, 1.0), ds=0.02, ds_max=0.1, parameter_scale=0.1))
+        else:
+            kb.append(follow(p, "k", np.linspace(0.01, 1.0, 2 * args.n)))
     out_k = args.out.with_name(args.out.name.replace("Omega", "k"))
-    plot_bifurcation(kb, out_k, f"Omega = {params.Omega:.4g}, phi = {tuple(args.phi)}")
+    plot_bifurcation(kb, out_k, f"Omega = {params.Omega:.4g}", names=[f"phi = {ph}" for ph in phases])
     out_k.with_suffix(".json").write_text(json.dumps([b.to_dict() for b in kb]))
     for b in branches + kb:
         print(b.parameter, b.message, [(round(v, 4), k) for _, v, k, _ in b.labels])
