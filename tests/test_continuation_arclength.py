@@ -155,3 +155,19 @@ def test_lands_on_a_bound_at_the_edge_of_the_parameter_domain():
     res = pseudo_arclength(SmoothMap(P, 1, h=1e-7), np.array([1.0]), 0.5, (0.0, 1.0), ds=0.3, direction=-1.0)
     assert res.points[-1].lam == 0.0 and abs(res.points[-1].z[0]) < 1e-9
     assert "bound 0" in res.labels[-1][3]
+
+
+def test_steps_over_a_grazing_point_where_the_corrector_stalls(fmu):
+    """At k = 0.25, phi = (0, 0, 3), Omega = 0.872788 module 2 stops sticking through a
+    grazing point, where the stick phase shrinks like a square root and the arclength
+    corrector stalls: a labelled natural-parameter step of 1e-4 over it, V_s continuous
+    across, and the branch goes on to the bound (found by `figures fold-search`)."""
+    br = arclength(Dimensionless(k=0.25, phi=(0.0, 0.0, 3.0), Omega=0.8727), "Omega", (0.8727, 0.875),
+                   ds=0.002, fmu=fmu, parameter_scale=0.1)
+    gaps = [i for i, _, kind, _ in br.labels if kind == "gap"]
+    assert len(gaps) == 1
+    i = gaps[0]
+    assert 0.87278 < br.values[i - 1] < 0.87280 and br.values[i] - br.values[i - 1] == pytest.approx(1e-4)
+    assert abs(br.V[i] - br.V[i - 1]) < 1e-3
+    assert br.orbits[i - 1].stuck_fraction[1] > 0 and br.orbits[i].stuck_fraction[1] == 0
+    assert br.values[-1] == pytest.approx(0.875) and not any(k == "fold" for _, _, k, _ in br.labels)

@@ -405,7 +405,7 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
                      ds_max: float | None = None, max_steps: int = 400, direction: float = 1.0,
                      parameter_scale: float = 1.0, tol: float = 1e-9, max_iter: int = 8,
                      max_angle: float = 0.3, locate_folds: bool = True, locate_changes: bool = True,
-                     change_tol: float = 1e-4) -> ArcResult:
+                     change_tol: float = 1e-4, jumps=(1e-3, 1e-2)) -> ArcResult:
     """Pseudo-arclength continuation of fixed points of z -> P(z, lam) from (z0, lam0).
 
     Predictor: the unit tangent, the null vector of [dP/dz - I | dP/dlam].  Corrector:
@@ -415,7 +415,11 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
     correction in at most 3 iterations, shrinks after a slow one, and is halved after a
     failed correction or a tangent that turned by more than max_angle (radians), down
     to ds_min.  Ends at a bound of lam (landing on it exactly), after max_steps points,
-    or when the corrector fails at ds_min.
+    or when the corrector fails at ds_min.  Where it fails at ds_min while the branch
+    moves in lam (not at a fold), the corrector is tried at lam + jump * parameter_scale
+    for each of `jumps` (natural-parameter steps across a non-smooth point such as a
+    grazing bifurcation, where the stick duration grows like a square root); a jump is
+    labelled "gap".
 
     A fold (limit point) is where the lam-component of the tangent changes sign; it is
     located by regula falsi on that component along the arclength and inserted as a
@@ -494,8 +498,18 @@ def pseudo_arclength(problem, z0, lam0: float, bounds, ds: float = 0.02, ds_min:
         if pt is None:
             h *= 0.5
             if h < ds_min:
-                end = f"corrector failed with a step below {ds_min:g} at lam = {p0.lam:.6g}"
-                break
+                pj = _jump(problem, p0, lo, hi, n, w, parameter_scale, jumps, A, b, tol, max_iter,
+                           make_point) if jumps else None
+                if pj is None:
+                    end = f"corrector failed with a step below {ds_min:g} at lam = {p0.lam:.6g}"
+                    break
+                _step_labels(res, p0, pj)
+                res.labels.append((len(res.points), pj.lam, "gap",
+                                   f"the corrector stalled at lam = {p0.lam:.8g} (a non-smooth point, "
+                                   f"e.g. grazing); natural-parameter step to {pj.lam:.8g}"))
+                res.points.append(pj)
+                A, b = pj.J - np.eye(n), problem.dlam(pj.z, pj.lam)
+                h = float(ds)
             continue
         if pt.tangent @ (Wt * p0.tangent) < np.cos(max_angle) and h > 2 * ds_min:
             h *= 0.5                      # turned too sharply: a shorter step
@@ -548,6 +562,29 @@ def _step_labels(res: ArcResult, p0: ArcPoint, p1: ArcPoint, located_fold: bool 
     for kind, detail in multiplier_labels(p0.multipliers, p1.multipliers, turned or located_fold or near_fold):
         if kind != "fold":
             res.labels.append((i, p1.lam, kind, detail))
+
+
+def _jump(problem, p0, lo, hi, n, w, parameter_scale, jumps, A, b, tol, max_iter, make_point):
+    """A natural-parameter step from p0 over a point where the arclength corrector stalls;
+    only where the tangent moves in lam (at a fold a jump would leave the branch)."""
+    move = p0.tangent[n] * np.sqrt(w)            # share of the step in lam, weighted norm
+    if abs(move) < 0.05:
+        return None
+    for jump in jumps:
+        lam = p0.lam + np.sign(move) * jump * parameter_scale
+        if not lo <= lam <= hi:
+            return None
+        zp = p0.z + p0.tangent[:n] * (lam - p0.lam) / p0.tangent[n]
+        for z0 in (zp, p0.z):
+            got = _correct(problem, z0, lam, np.eye(n + 1)[n], lam, A, b, tol, 2 * max_iter)
+            if got is None:
+                continue
+            du = np.append(got[0], got[1]) - np.append(p0.z, p0.lam)
+            try:
+                return make_point(*got, p0.s + np.sqrt(du[:n] @ du[:n] + w * du[n] ** 2), p0.tangent)[0]
+            except (RuntimeError, ValueError):
+                continue
+    return None
 
 
 def _locate_changes(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, sig, s_tol, most: int = 4):
