@@ -157,17 +157,31 @@ def test_lands_on_a_bound_at_the_edge_of_the_parameter_domain():
     assert "bound 0" in res.labels[-1][3]
 
 
-def test_steps_over_a_grazing_point_where_the_corrector_stalls(fmu):
+def test_passes_a_grazing_point_with_the_fmu_jacobian(fmu):
     """At k = 0.25, phi = (0, 0, 3), Omega = 0.872788 module 2 stops sticking through a
-    grazing point, where the stick phase shrinks like a square root and the arclength
-    corrector stalls: a labelled natural-parameter step of 1e-4 over it, V_s continuous
-    across, and the branch goes on to the bound (found by `figures fold-search`)."""
+    grazing point (the stick phase shrinks like a square root).  With the FMU's
+    sensitivities the corrector goes straight through: the pattern change is located
+    there, the stuck fraction falls to 0 continuously, no gap step, no fold."""
     br = arclength(Dimensionless(k=0.25, phi=(0.0, 0.0, 3.0), Omega=0.8727), "Omega", (0.8727, 0.875),
                    ds=0.002, fmu=fmu, parameter_scale=0.1)
-    gaps = [i for i, _, kind, _ in br.labels if kind == "gap"]
-    assert len(gaps) == 1
-    i = gaps[0]
-    assert 0.87278 < br.values[i - 1] < 0.87280 and br.values[i] - br.values[i - 1] == pytest.approx(1e-4)
-    assert abs(br.V[i] - br.V[i - 1]) < 1e-3
-    assert br.orbits[i - 1].stuck_fraction[1] > 0 and br.orbits[i].stuck_fraction[1] == 0
-    assert br.values[-1] == pytest.approx(0.875) and not any(k == "fold" for _, _, k, _ in br.labels)
+    assert not any(k in ("gap", "fold") for _, _, k, _ in br.labels)
+    ends = [i for i, _, kind, d in br.labels if kind == "pattern" and "sticking modules [2] -> []" in d]
+    assert len(ends) == 1
+    i = ends[0]
+    assert 0.87278 < br.values[i - 1] < br.values[i] < 0.87280
+    assert 0 < br.orbits[i - 1].stuck_fraction[1] < 1e-4 and br.orbits[i].stuck_fraction[1] == 0
+    assert abs(br.V[i] - br.V[i - 1]) < 1e-5
+    assert br.values[-1] == pytest.approx(0.875)
+
+
+def test_linear_flow_jacobian_gives_the_same_branch_over_the_grazing_point(fmu):
+    """The same stretch with dP/dz from the exact LinearFlow (sensitivities=False: an FMU
+    without them): the same points, to the map's tolerance, and the same located end of
+    sticking."""
+    base = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.0), Omega=0.8727)
+    a = arclength(base, "Omega", (0.8727, 0.875), ds=0.002, fmu=fmu, parameter_scale=0.1)
+    b = arclength(base, "Omega", (0.8727, 0.875), ds=0.002, fmu=fmu, parameter_scale=0.1, sensitivities=False)
+    ends = [[v for _, v, kind, d in br.labels if kind == "pattern" and "[2] -> []" in d] for br in (a, b)]
+    assert len(ends[0]) == len(ends[1]) == 1 and ends[0][0] == pytest.approx(ends[1][0], abs=1e-6)
+    assert b.values[-1] == pytest.approx(0.875) and not any(k in ("gap", "fold") for _, _, k, _ in b.labels)
+    assert np.interp(a.values, b.values, b.V) == pytest.approx(a.V, abs=1e-6)

@@ -663,18 +663,20 @@ def _locate_fold(problem, p0, p1, h, c, A, b, tol, max_iter, make_point, iters: 
 class OrbitMap:
     """The FMU's stroboscopic map P^p as a function of (z, lam) for pseudo_arclength.
 
-    Residuals from the FMU (orbits.StroboscopicMap); dP/dz exact (orbits.LinearFlow);
+    Residuals from the FMU (orbits.StroboscopicMap); dP/dz from the FMU's sensitivities
+    (orbits.LinearFlow, exact, for an FMU without them);
     dP/dlam by a central difference of the FMU map in lam with step h (relative to
     max(1, |lam|); one-sided at the edge of the parameter's domain, e.g. k = 0).  The FMU
     map is smooth in lam to about 1e-8 at h = 1e-6 and its tolerance 1e-10.  A module the
     map leaves stuck at the sampling instant pins its v_i at 0."""
 
     def __init__(self, params: Dimensionless, name: str, periods: int = 1, fmu=None,
-                 tolerance: float = 1e-10, tol: float = 1e-9, h: float = 1e-5):
+                 tolerance: float = 1e-10, tol: float = 1e-9, h: float = 1e-5, sensitivities: bool = True):
         with_parameter(params, name, parameter_value(params, name))     # checks the name
         self.params, self.name, self.periods = params, name, int(periods)
         self.fmu = fmu or driver()
         self.tolerance, self.tol, self.h = tolerance, tol, h
+        self.sensitivities = bool(sensitivities)
         self.n = N_MODULES + 2
         self._flows: dict = {}
 
@@ -682,7 +684,8 @@ class OrbitMap:
         got = self._flows.get(lam)
         if got is None:
             p = with_parameter(self.params, self.name, lam)
-            got = (p, StroboscopicMap(p, self.periods, self.tolerance, self.fmu), None)
+            got = (p, StroboscopicMap(p, self.periods, self.tolerance, self.fmu,
+                                      sensitivities=self.sensitivities), None)
             if len(self._flows) > 8:
                 self._flows.clear()
             self._flows[lam] = got
@@ -698,10 +701,20 @@ class OrbitMap:
     def evaluate(self, z, lam):
         _, pmap, _ = self._at(float(lam))
         val = pmap(z)
+        # the FMU's own monodromy matrix (sensitivities) comes with the evaluation: keep it
+        # for a jacobian() asked at the same point
+        self._last = (float(lam), np.array(z, float), val.J)
         return val.z, tuple(2 + i for i, m in enumerate(val.modes) if m == 0)
 
     def jacobian(self, z, lam):
+        """dP/dz: the FMU's sensitivities where it has them, else the exact LinearFlow."""
+        last = getattr(self, "_last", None)
+        if last is not None and last[0] == float(lam) and last[2] is not None and np.array_equal(last[1], z):
+            return last[2]
         p, pmap, _ = self._at(float(lam))
+        val = pmap(z)
+        if val.J is not None:
+            return val.J
         return self._flow(float(lam)).propagate(z, pmap.duration).J
 
     def dlam(self, z, lam):
@@ -733,12 +746,13 @@ def parameter_value(params: Dimensionless, name: str) -> float:
 def arclength(params: Dimensionless, name: str, bounds, ds: float = 0.02, direction: float = 1.0,
               fmu=None, periods: int = 1, max_steps: int = 400, ds_min: float = 1e-5,
               ds_max: float | None = None, parameter_scale: float = 1.0, first: PeriodicOrbit | None = None,
-              max_angle: float = 0.3) -> Branch:
+              max_angle: float = 0.3, sensitivities: bool = True) -> Branch:
     """Pseudo-arclength continuation of the periodic orbit at `params` in `name` within
     `bounds`, starting in the direction sign(direction) of the parameter; turns round
     folds and labels them (see pseudo_arclength), and labels changes of the switching
     pattern and grazing as `follow` does.  The start is shot from the default starts
-    (or `first`)."""
+    (or `first`).  sensitivities=False takes dP/dz from the exact LinearFlow instead of
+    the FMU's solver."""
     if name not in PARAMETERS:
         raise ValueError(f"cannot continue in {name!r}: choose from {', '.join(PARAMETERS)}")
     lam0 = parameter_value(params, name)
@@ -749,7 +763,7 @@ def arclength(params: Dimensionless, name: str, bounds, ds: float = 0.02, direct
         raise ValueError(f"the start {name} = {lam0:g} lies outside the bounds ({lo:g}, {hi:g})")
     if not (np.isfinite(ds) and ds > 0):
         raise ValueError(f"the step ds must be > 0, got {ds}")
-    problem = OrbitMap(params, name, periods, fmu)
+    problem = OrbitMap(params, name, periods, fmu, sensitivities=sensitivities)
     br = Branch(name, method="arclength")
     o = first if first is not None else shoot(params, periods=periods, fmu=problem.fmu)
     if not o.converged:
