@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import json
 import os
 import re
 import shutil
@@ -23,7 +24,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,7 +39,7 @@ MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip
 # without seeing the mutated code (subprocesses import the unmutated package)
 MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_averaging.py",
                 "tests/test_negative_cases.py", "tests/test_analysis.py", "tests/test_mutation_kills.py",
-                "tests/test_independent_references.py", "tests/test_fmu.py",
+                "tests/test_independent_references.py", "tests/test_fmu.py", "tests/test_mutants_simulation.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
@@ -166,9 +167,14 @@ markers = ["slow: longer runs (still part of make test)"]
 class MutmutResult:
     modules: list           # the mutated modules
     counts: dict            # module -> {status: n}
-    survivors: list         # (name, diff)
+    survivors: list         # (name, status, diff)
     seconds: float
     log_tail: str
+    tests: list = field(default_factory=list)   # the test selection of the run(s)
+    runs: list = field(default_factory=list)    # RUNS_LOG entries of the kept folder(s)
+
+
+RUNS_LOG = "campaign-runs.json"   # in a kept folder: one entry per mutmut run (what, seconds, rate)
 
 
 def run_mutmut(jobs: int, modules, timeout: float, keep: Path | None = None) -> MutmutResult:
@@ -192,46 +198,103 @@ def run_mutmut(jobs: int, modules, timeout: float, keep: Path | None = None) -> 
         return resume_mutmut(tree, jobs, timeout, t)
 
 
+def _mutmut_env(tree: Path):
+    mutmut = Path(sys.executable).parent / "mutmut"
+    env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
+    env.pop("PYTHONPATH", None)
+    return mutmut, env
+
+
 def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None) -> MutmutResult:
     """Run (or continue: mutmut keeps every verdict in mutants/) mutmut in `tree`, then
     collect its verdicts."""
     t = time.perf_counter() if t is None else t
-    mutmut = Path(sys.executable).parent / "mutmut"
-    env = dict(os.environ, VIBRODRIVE_FMU=str(tree / FMU_REL))
-    env.pop("PYTHONPATH", None)
+    mutmut, env = _mutmut_env(tree)
     if timeout <= 0:  # collect only
         log = "(verdicts collected from an earlier run, see the campaign notes)"
     else:
-        log = _run_mutmut(mutmut, tree, env, jobs, timeout)
+        log = _run_mutmut(mutmut, tree, env, jobs, timeout, what="run")
     return collect_mutmut(mutmut, tree, env, log, t)
 
 
-def _run_mutmut(mutmut, tree, env, jobs, timeout) -> str:
+def rerun_mutmut(tree: Path, jobs: int, timeout: float) -> MutmutResult:
+    """Re-judge every mutant of the kept folder `tree` that is not killed (survived, no
+    tests, suspicious, ...) against the project's current tests: the tests are copied in
+    afresh, and mutmut reruns the mutants it is given by name."""
+    t = time.perf_counter()
+    mutmut, env = _mutmut_env(tree)
+    shutil.rmtree(tree / "tests")
+    shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
+    names = [name for name, status in _statuses(mutmut, tree, env)
+             if status not in ("killed", "timeout", "not checked")]
+    if not names:
+        return collect_mutmut(mutmut, tree, env, "(nothing to rerun: every checked mutant is killed)", t)
+    print(f"  rerunning {len(names)} mutants in {tree}", flush=True)
+    log = _run_mutmut(mutmut, tree, env, jobs, timeout, what=f"rerun of {len(names)}", names=names)
+    return collect_mutmut(mutmut, tree, env, log, t)
+
+
+def _run_mutmut(mutmut, tree, env, jobs, timeout, what="run", names=()) -> str:
+    t = time.perf_counter()
     try:
-        run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs)], cwd=tree, env=env,
+        run = subprocess.run([str(mutmut), "run", "--max-children", str(jobs), *names], cwd=tree, env=env,
                              capture_output=True, text=True, timeout=timeout)
         log = run.stdout + run.stderr
         if run.returncode != 0:
             raise SystemExit("mutmut run failed:\n" + _clean(log)[-3000:])
     except subprocess.TimeoutExpired as e:
         log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
+    rate = re.findall(r"([\d.]+) mutations/second", log)
+    entry = {"what": what, "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(time.time() - (time.perf_counter() - t))),
+             "seconds": round(time.perf_counter() - t, 1), "jobs": jobs,
+             "mutations_per_second": float(rate[-1]) if rate else None}
+    runs = json.loads((tree / RUNS_LOG).read_text()) if (tree / RUNS_LOG).exists() else []
+    (tree / RUNS_LOG).write_text(json.dumps(runs + [entry], indent=1))
     return log
 
 
-def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
+def _statuses(mutmut, tree, env) -> list[tuple[str, str]]:
     res = subprocess.run([str(mutmut), "results", "--all", "true"], cwd=tree, env=env,
                          capture_output=True, text=True)
-    counts, survivors = {}, []
+    out = []
     for line in res.stdout.splitlines():
         m = re.match(r"\s*(vibrodrive\.\S+): (.+)$", line)
-        if not m or not _module_of(m.group(1)):
-            continue
-        name, module, status = m.group(1), _module_of(m.group(1)), m.group(2).strip()
+        if m and _module_of(m.group(1)):
+            out.append((m.group(1), m.group(2).strip()))
+    return out
+
+
+def _selection(tree: Path) -> list:
+    """The test selection written into a kept folder's pyproject.toml."""
+    import tomllib
+    cfg = tomllib.loads((tree / "pyproject.toml").read_text())
+    return cfg["tool"]["mutmut"]["pytest_add_cli_args_test_selection"]
+
+
+def collect_mutmut(mutmut, tree, env, log, t) -> MutmutResult:
+    counts, survivors = {}, []
+    for name, status in _statuses(mutmut, tree, env):
+        module = _module_of(name)
         counts.setdefault(module, {}).setdefault(status, 0)
         counts[module][status] += 1
         if status not in ("killed", "not checked", "timeout"):
             survivors.append((name, status, mutant_diff(tree, name)))
-    return MutmutResult(sorted(counts), counts, survivors, time.perf_counter() - t, _clean(log)[-1500:])
+    runs = json.loads((tree / RUNS_LOG).read_text()) if (tree / RUNS_LOG).exists() else []
+    return MutmutResult(sorted(counts), counts, survivors, time.perf_counter() - t, _clean(log)[-1500:],
+                        _selection(tree), [dict(r, folder=tree.name) for r in runs])
+
+
+def merge(results: list[MutmutResult]) -> MutmutResult:
+    """One result of several kept folders (one per module)."""
+    counts, survivors, runs, tests = {}, [], [], []
+    for r in results:
+        counts.update(r.counts)
+        survivors += r.survivors
+        runs += r.runs
+        if r.tests not in tests:
+            tests.append(r.tests)
+    return MutmutResult(sorted(counts), counts, survivors, sum(r.seconds for r in results),
+                        "\n".join(r.log_tail for r in results), tests[0] if len(tests) == 1 else tests, runs)
 
 
 def _module_of(name: str) -> str | None:
@@ -254,9 +317,15 @@ def _mutated_module(path: Path):
     import ast
     text = path.read_text()
     lines = text.splitlines()
-    # body of every function (its def line dropped: the names differ), by name
-    return text, {n.name: lines[n.lineno:n.end_lineno] for n in ast.walk(ast.parse(text))
-                  if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    # every function with its signature (a mutated default shows there), its name replaced
+    # by "f" in the def line (the names of a mutant and the original differ)
+    defs = {}
+    for n in ast.walk(ast.parse(text)):
+        if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = lines[n.lineno - 1:n.end_lineno]
+            body[0] = body[0].replace(f"def {n.name}(", "def f(", 1)
+            defs[n.name] = body
+    return text, defs
 
 
 def mutant_diff(tree: Path, name: str) -> str:
@@ -280,11 +349,15 @@ def changed_lines(diff: str) -> tuple[str, str]:
 
 
 # ── report ──────────────────────────────────────────────────────────────────
-def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | None, wall: float, jobs: int) -> None:
+def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | None, wall: float, jobs: int,
+                 command: str = "", planted_text: str = "") -> None:
+    """planted_text: the planted part of an earlier report, kept verbatim when this run
+    skipped it (--keep-planted)."""
     L = ["# Mutation testing", "",
-         f"Generated by `make mutation` (`python mutation/run.py --jobs {jobs}`) on "
+         f"Generated by `{command or f'python mutation/run.py --jobs {jobs}'}` on "
          f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {wall / 60:.1f} min wall on "
-         f"{os.cpu_count()} cores. Every mutant runs on a temporary copy of the project.", ""]
+         f"{os.cpu_count()} cores (`make mutation` runs both parts). Every mutant runs on a temporary "
+         "copy of the project.", ""]
     if planted:
         killed = sum(r.status in ("killed", "timeout") for r in planted)
         stillborn = sum(r.status == "stillborn" for r in planted)
@@ -303,37 +376,76 @@ def write_report(path: Path, planted: list[PlantedResult], mm: MutmutResult | No
             L.append(f"| {r.mutant.id} | `{r.mutant.file.split('/')[-1]}` | {r.mutant.what} | {r.mutant.source} | "
                      f"**{res}** | `{r.detail}` | {r.seconds:.0f} |")
         L.append("")
+    elif planted_text:
+        L += [planted_text.rstrip(), ""]
     if mm:
-        tot = {}
-        for c in mm.counts.values():
-            for k, v in c.items():
-                tot[k] = tot.get(k, 0) + v
-        n_all = sum(tot.values())
-        n = n_all - tot.get("not checked", 0)
-        killed = tot.get("killed", 0) + tot.get("timeout", 0)
-        eq = [s for s in mm.survivors if s[0] in EQUIVALENT]
-        L += ["## mutmut on the core Python modules", "",
-              f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in mm.modules)}, tests "
-              f"`{' '.join(MUTMUT_TESTS)}` ({mm.seconds / 60:.1f} min).", "",
-              f"{n_all} mutants, {n} checked before the run's time limit"
-              + (f" ({n_all - n} not checked: the kill rate below is of the checked ones)" if n < n_all else "")
-              + f". **{killed} of {n} killed ({100 * killed / max(n, 1):.1f}%)**; {len(mm.survivors)} not killed "
-              "(survived, or no selected test reaches the function), "
-              f"{len(eq)} of them argued equivalent below; kill rate counting equivalent ones as killed: "
-              f"{100 * (killed + len(eq)) / max(n, 1):.1f}%.", "",
-              "| module | " + " | ".join(sorted(tot)) + " |", "|---|" + "---|" * len(tot)]
-        for mod, c in sorted(mm.counts.items()):
-            L.append(f"| {mod} | " + " | ".join(str(c.get(k, 0)) for k in sorted(tot)) + " |")
-        L += ["", "### Not killed", "",
-              "Status as mutmut reports it; `equivalent` gives the argument where the mutant cannot "
-              "change any result, otherwise the mutant is a gap in the tests.", "",
-              "| mutant | status | original | mutated | equivalent? |", "|---|---|---|---|---|"]
-        cell = lambda s: s.replace("|", "\\|")[:160]  # noqa: E731
-        for name, status, diff in mm.survivors:
-            a, b = changed_lines(diff)
-            L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {EQUIVALENT.get(name, 'no: not analysed')} |")
-        L += ["", "mutmut's last lines:", "", "```", mm.log_tail, "```", ""]
+        L += mutmut_section(mm)
     path.write_text("\n".join(L))
+
+
+COLUMNS = ("killed", "equivalent", "survived", "no tests", "not checked")
+
+
+def mutmut_section(mm: MutmutResult) -> list[str]:
+    """Per module: killed (timeouts included), equivalent (not killed, argued in
+    equivalent.py), survived and no tests (the gaps), not checked; then every mutant not
+    killed with its reason."""
+    rows = {}
+    for mod, c in mm.counts.items():
+        row = dict.fromkeys(COLUMNS, 0)
+        row["killed"] = c.get("killed", 0) + c.get("timeout", 0)
+        row["not checked"] = c.get("not checked", 0)
+        for name, status, _ in mm.survivors:
+            if _module_of(name) == mod:
+                key = "equivalent" if name in EQUIVALENT else status if status in COLUMNS else "survived"
+                row[key] += 1
+        rows[mod] = row
+    tot = {k: sum(r[k] for r in rows.values()) for k in COLUMNS}
+    n_all = sum(tot.values())
+    n = n_all - tot["not checked"]
+    gaps = tot["survived"] + tot["no tests"]
+    tests = mm.tests if mm.tests and isinstance(mm.tests[0], str) else (mm.tests[0] if mm.tests else MUTMUT_TESTS)
+    L = ["## mutmut on the core Python modules", "",
+         f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in mm.modules)}, one kept folder per module "
+         f"(`--mutmut-keep`, then `--mutmut-rerun` after tests were added), tests `{' '.join(tests)}`; for each "
+         "mutant mutmut runs only the selected tests that call the mutated function, fastest first, stopping at "
+         "the first failure.", "",
+         f"**{n_all} mutants, {n} checked: {tot['killed']} killed, {tot['equivalent']} equivalent (argued below), "
+         f"{gaps} not killed and not argued equivalent**"
+         + (f"; {tot['not checked']} not checked (listed by module below)" if tot["not checked"] else "")
+         + f". Kill rate {100 * tot['killed'] / max(n, 1):.1f}% of the checked, "
+         f"{100 * (tot['killed'] + tot['equivalent']) / max(n, 1):.1f}% counting the equivalent ones as killed.", "",
+         "| module | " + " | ".join(COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
+    for mod in sorted(rows):
+        L.append(f"| {mod} | " + " | ".join(str(rows[mod][k]) for k in COLUMNS) + " |")
+    L.append("| **all** | " + " | ".join(f"**{tot[k]}**" for k in COLUMNS) + " |")
+    if mm.runs:
+        L += ["", "Runs (wall time on the shared 2-core machine; `mutations/s` as mutmut reports it):", "",
+              "| folder | run | started | jobs | wall s | mutations/s |", "|---|---|---|---|---|---|"]
+        for r in mm.runs:
+            rate = r.get("mutations_per_second")
+            L.append(f"| {r['folder']} | {r['what']} | {r['started']} | {r['jobs']} | {r['seconds']:.0f} | "
+                     f"{'' if rate is None else f'{rate:.2f}'} |")
+    L += ["", "### Not killed", "",
+          "Status as mutmut reports it; `equivalent` gives the argument (mutation/equivalent.py) why no input "
+          "makes the mutant's result differ; a row without one is a gap in the tests.", "",
+          "| mutant | status | original | mutated | equivalent? |", "|---|---|---|---|---|"]
+    cell = lambda s: s.replace("|", "\\|")[:160]  # noqa: E731
+    for name, status, diff in sorted(mm.survivors, key=lambda s: (s[0] not in EQUIVALENT, s[0])):
+        a, b = changed_lines(diff)
+        L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {EQUIVALENT.get(name, '**no: a gap**')} |")
+    L += ["", "mutmut's last lines:", "", "```", mm.log_tail, "```", ""]
+    return L
+
+
+def planted_section(path: Path) -> str:
+    """The planted part (campaign notes and planted table) of an existing report."""
+    if not path.exists():
+        return ""
+    text = path.read_text()
+    start = text.find("\n## ")
+    end = text.find("\n## mutmut")
+    return text[start + 1:end if end > 0 else len(text)] if start >= 0 else ""
 
 
 def mutmut_version() -> str:
@@ -353,7 +465,12 @@ def main(argv=None) -> int:
                     help="modules to mutate (default: %(default)s)")
     ap.add_argument("--mutmut-keep", type=Path, help="run mutmut in this folder and keep it (default: a temporary one)")
     ap.add_argument("--mutmut-resume", type=Path, help="continue the mutmut run kept in this folder")
-    ap.add_argument("--mutmut-collect", type=Path, help="only report the verdicts of the mutmut run kept in this folder")
+    ap.add_argument("--mutmut-collect", type=Path, nargs="+",
+                    help="only report the verdicts of the mutmut runs kept in these folders (merged)")
+    ap.add_argument("--mutmut-rerun", type=Path, nargs="+",
+                    help="in these kept folders, re-judge every mutant not killed against the current tests")
+    ap.add_argument("--keep-planted", action="store_true",
+                    help="with --skip-planted: keep the planted part of the existing report (--out) verbatim")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
     args = ap.parse_args(argv)
     t = time.perf_counter()
@@ -375,13 +492,17 @@ def main(argv=None) -> int:
     if not args.skip_mutmut:
         print("mutmut ...", flush=True)
         if args.mutmut_collect:
-            mm = resume_mutmut(args.mutmut_collect, args.jobs, 0)
+            mm = merge([resume_mutmut(d, args.jobs, 0) for d in args.mutmut_collect])
+        elif args.mutmut_rerun:
+            mm = merge([rerun_mutmut(d, args.jobs, args.mutmut_timeout) for d in args.mutmut_rerun])
         elif args.mutmut_resume:
             mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
         else:
             mm = run_mutmut(args.jobs, args.mutmut_modules, args.mutmut_timeout, args.mutmut_keep)
         print({k: v for k, v in mm.counts.items()}, flush=True)
-    write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs)
+    kept = planted_section(args.out) if args.skip_planted and args.keep_planted else ""
+    command = "python mutation/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    write_report(args.out, planted, mm, time.perf_counter() - t, args.jobs, command, kept)
     print(f"-> {args.out}")
     return 0
 
