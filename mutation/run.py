@@ -40,6 +40,7 @@ MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip
 MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_averaging.py",
                 "tests/test_negative_cases.py", "tests/test_analysis.py", "tests/test_mutation_kills.py",
                 "tests/test_independent_references.py", "tests/test_fmu.py", "tests/test_mutants_simulation.py",
+                "tests/test_mutants_stickslip.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]

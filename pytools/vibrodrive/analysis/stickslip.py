@@ -24,6 +24,7 @@ are the paper's, defined for three modules.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -223,7 +224,8 @@ def analyse_frame(frame: pd.DataFrame, params: Dimensionless, t0: float, periods
         reps.append(len(set(per_pat)) == 1)
     stuck = tuple(float(p.mean()) for p in pers)
     X = np.interp([t0, t1], w["time"], w["X"])
-    corr = eta_correlation(w)
+    # eta[2] exists from three modules on (and only the three-module mechanisms need corr)
+    corr = eta_correlation(w) if params.n_modules >= 3 else math.nan
     if params.n_modules == 3:
         label, reason = classify(stuck, corr, params.phi, averaging)
     else:
