@@ -83,7 +83,7 @@ def test_a_stick_inside_one_interval_is_inexact_but_its_length_is_kept():
     assert exact is False and ivs == [pytest.approx((2.3, 2.7), abs=1e-12)]
 
 
-def test_stuck_time_rounded_above_the_interval_is_clipped_to_it():
+def test_stuck_time_rounded_above_the_interval_is_cut_to_it():
     # time_stuck grows by 1 + 2e-12 over a sampling interval of 1 (rounding in the FMU's
     # cumulative sum): the interval still ends at the sample, inside the frame
     f = pd.DataFrame({"time": [0.0, 1.0, 2.0], "module[1].mode": [0, 0, 1],
@@ -191,7 +191,7 @@ def test_report_uses_the_averaging_given():
     assert (rep.mechanism, rep.reason) == ("averaging invalid", "resonance")
 
 
-def test_report_of_another_chain_length_names_no_mechanism():
+def test_report_of_one_or_two_modules_names_no_mechanism():
     # a two-module frame has one spring (eta[1]) and no eta[2]: no correlation, no mechanism
     # (regression: the report used to fail on the missing eta[2] column)
     f = report_frame().drop(columns=["eta[2]"] + [c for c in report_frame() if c.startswith("module[3]")])
@@ -245,7 +245,7 @@ def test_analyse_passes_its_arguments(monkeypatch):
     assert rep.reason == "given" and fake.started[0][1] == 1e-6 and len(fake.times) == 9
 
 
-def test_analyse_of_another_chain_length_solves_nothing(monkeypatch):
+def test_analyse_of_two_modules_solves_nothing(monkeypatch):
     monkeypatch.setattr(an, "solve", lambda *a: pytest.fail("the averaging is for three modules"))
     rep = an.analyse(P.with_(phi=(0.0, 0.0)), t_settle=10.0, periods=2, fmu=FakeDriver(2), samples_per_period=4)
     assert rep.mechanism == "none" and rep.sticking == (2,)
