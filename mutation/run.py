@@ -44,6 +44,12 @@ MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_a
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
+# a leaf module is judged by its own fast tests: every test of the package constructs
+# parameters, so a surviving parameters mutant would otherwise run the whole selection
+# (about a minute) - and a mutant only some far-off test notices is a gap of its own tests
+MUTMUT_TESTS_BY_MODULE = {
+    "parameters": ["tests/test_parameters.py", "tests/test_mutation_kills.py", "tests/test_mutants_simulation.py"],
+}
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")
 
@@ -195,8 +201,13 @@ def run_mutmut(jobs: int, modules, timeout: float, keep: Path | None = None) -> 
         shutil.copy2(ROOT / "results" / "REPORT.md", tree / "results" / "REPORT.md")
         q = lambda xs: ", ".join(f'"{x}"' for x in xs)  # noqa: E731
         (tree / "pyproject.toml").write_text(MUTMUT_PYPROJECT.format(
-            modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(MUTMUT_TESTS)))
+            modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(selection(modules))))
         return resume_mutmut(tree, jobs, timeout, t)
+
+
+def selection(modules) -> list:
+    """The tests a run on `modules` is judged by: a module's own list when it is run alone."""
+    return MUTMUT_TESTS_BY_MODULE.get(modules[0], MUTMUT_TESTS) if len(modules) == 1 else MUTMUT_TESTS
 
 
 def _mutmut_env(tree: Path):
