@@ -40,7 +40,7 @@ MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip
 MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_averaging.py",
                 "tests/test_negative_cases.py", "tests/test_analysis.py", "tests/test_mutation_kills.py",
                 "tests/test_independent_references.py", "tests/test_fmu.py", "tests/test_mutants_simulation.py",
-                "tests/test_mutants_stickslip.py",
+                "tests/test_mutants_stickslip.py", "tests/test_averaging_points.py",
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
@@ -230,19 +230,34 @@ def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None)
 
 
 def rerun_mutmut(tree: Path, jobs: int, timeout: float) -> MutmutResult:
-    """Re-judge every mutant of the kept folder `tree` that is not killed (survived, no
-    tests, suspicious, ...) against the project's current tests: the tests are copied in
-    afresh, and mutmut reruns the mutants it is given by name."""
+    """Re-judge every mutant of the kept folder `tree` that is neither killed nor argued
+    equivalent against the project's current tests and test selection (`selection`):
+    the tests are copied in afresh and mutmut reruns the mutants it is given by name.
+    A changed selection makes mutmut forget every verdict; those of the mutants not
+    rerun are restored (a kill stays a kill when tests are added)."""
     t = time.perf_counter()
     mutmut, env = _mutmut_env(tree)
+    names = [name for name, status in _statuses(mutmut, tree, env)
+             if status not in ("killed", "timeout", "not checked") and name not in EQUIVALENT]
     shutil.rmtree(tree / "tests")
     shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
-    names = [name for name, status in _statuses(mutmut, tree, env)
-             if status not in ("killed", "timeout", "not checked")]
     if not names:
-        return collect_mutmut(mutmut, tree, env, "(nothing to rerun: every checked mutant is killed)", t)
+        return collect_mutmut(mutmut, tree, env, "(nothing to rerun: every checked mutant is killed or equivalent)", t)
+    import tomllib
+    text = (tree / "pyproject.toml").read_text()
+    modules = [m[len("src/vibrodrive/"):-3] for m in tomllib.loads(text)["tool"]["mutmut"]["only_mutate"]]
+    q = lambda xs: ", ".join(f'"{x}"' for x in xs)  # noqa: E731
+    (tree / "pyproject.toml").write_text(MUTMUT_PYPROJECT.format(
+        modules=q(f"src/vibrodrive/{m}.py" for m in modules), tests=q(selection(modules))))
+    metas = {m: m.read_text() for m in (tree / "mutants" / "src").rglob("*.py.meta")}
     print(f"  rerunning {len(names)} mutants in {tree}", flush=True)
     log = _run_mutmut(mutmut, tree, env, jobs, timeout, what=f"rerun of {len(names)}", names=names)
+    for path, old in metas.items():   # verdicts of the mutants not rerun
+        before, now = json.loads(old), json.loads(path.read_text())
+        for key, code in before["exit_code_by_key"].items():
+            if key not in names and now["exit_code_by_key"].get(key) is None:
+                now["exit_code_by_key"][key] = code
+        path.write_text(json.dumps(now))
     return collect_mutmut(mutmut, tree, env, log, t)
 
 
@@ -257,7 +272,7 @@ def _run_mutmut(mutmut, tree, env, jobs, timeout, what="run", names=()) -> str:
     except subprocess.TimeoutExpired as e:
         log = f"mutmut run stopped after {timeout:.0f} s (results so far are reported)\n" + str(e.stdout or "")[-2000:]
     rate = re.findall(r"([\d.]+) mutations/second", log)
-    entry = {"what": what, "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(time.time() - (time.perf_counter() - t))),
+    entry = {"what": what, "tests": " ".join(_selection(tree)), "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(time.time() - (time.perf_counter() - t))),
              "seconds": round(time.perf_counter() - t, 1), "jobs": jobs,
              "mutations_per_second": float(rate[-1]) if rate else None}
     runs = json.loads((tree / RUNS_LOG).read_text()) if (tree / RUNS_LOG).exists() else []

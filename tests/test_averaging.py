@@ -220,3 +220,43 @@ def test_nearest_stable_picks_the_attractor_of_the_simulation():
     for s in stable:
         assert res.nearest_stable(s.V + 1e-3) is s
     assert res.nearest_stable(float("nan")) is None
+
+
+# ── written for mutants mutmut left alive (issue 12, item 4) ──────────────────
+@pytest.mark.parametrize("V, modules, expected", [
+    (0.1, ("forward", "forward", "forward"), "I"),
+    (0.5, ("forward", "forward", "forward"), "I"),
+    (0.1, ("alternating", "forward", "alternating"), "II"),
+    (0.1, ("forward", "alternating", "forward"), "III"),
+    (0.1, ("forward", "alternating", "alternating"), "IV"),
+    (0.1, ("alternating", "alternating", "forward"), "V"),
+    (0.1, ("alternating", "alternating", "alternating"), "VIII"),
+    (0.0, ("forward", "forward", "forward"), None),           # Table 1 is for V > 0
+    (-0.1, ("forward", "forward", "forward"), None),
+    (-0.1, ("backward", "backward", "backward"), None),
+    (0.1, ("forward", "backward", "forward"), None),          # a module always backward: not in Table 1
+])
+def test_situation_of_table_1(V, modules, expected):
+    assert av.situation(V, modules) == expected
+
+
+def fd_jacobian(x, params, cm, h=1e-5):
+    """Central differences of fbar with another step than the module's."""
+    J = np.empty((3, 3))
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        J[:, j] = (av.fbar(*(x + d), params, cm) - av.fbar(*(x - d), params, cm)) / (2 * h)
+    return J
+
+
+@pytest.mark.parametrize("cm", [False, True])
+def test_jacobian_is_the_derivative_of_fbar(cm):
+    p = Dimensionless(eps=PAPER["eps"], beta=PAPER["beta"], Omega=PAPER["Omega"], k=0.25, phi=(0.0, 0.0, 3.1))
+    s = av.solve(p.eps, p.beta, p.Omega, p.k, p.phi).stable_solutions()[0]
+    x = np.array([s.a, s.theta, s.V])
+    J = av.jacobian(*x, p, cm_oscillation=cm)
+    assert np.allclose(J, fd_jacobian(x, p, cm), rtol=1e-6, atol=1e-9)
+    if not cm:   # the default is the paper's model, without the ripple of V
+        assert np.array_equal(av.jacobian(*x, p), J)
+        assert not np.allclose(J, av.jacobian(*x, p, cm_oscillation=True), rtol=1e-3)
