@@ -44,11 +44,14 @@ MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_a
                 "-k", "not rk4 and not scipy and not coupled and not fig17_optimum_from and not reference_solver "
                       "and not cli and not rebuilt and not chain_length and not model_exchange and not validate "
                       "and not schema and not misuse and not simultaneous_switches_are_counted and not guid"]
-# a leaf module is judged by its own fast tests: every test of the package constructs
-# parameters, so a surviving parameters mutant would otherwise run the whole selection
-# (about a minute) - and a mutant only some far-off test notices is a gap of its own tests
+# the leaf modules (parameters; theory, which imports only parameters) are judged by their own
+# fast tests: most tests of the package construct parameters or solve the averaging, so a
+# surviving mutant there would run the whole selection (up to a minute each); a mutant only
+# some far-off FMU test notices is a gap of the module's own tests
 MUTMUT_TESTS_BY_MODULE = {
     "parameters": ["tests/test_parameters.py", "tests/test_mutation_kills.py", "tests/test_mutants_simulation.py"],
+    "theory/averaging": ["tests/test_averaging.py", "tests/test_averaging_points.py", "tests/test_mutation_kills.py",
+                         "tests/test_rules.py"],
 }
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")

@@ -260,3 +260,78 @@ def test_jacobian_is_the_derivative_of_fbar(cm):
     if not cm:   # the default is the paper's model, without the ripple of V
         assert np.array_equal(av.jacobian(*x, p), J)
         assert not np.allclose(J, av.jacobian(*x, p, cm_oscillation=True), rtol=1e-3)
+
+
+def test_continuation_recovers_what_a_poor_start_grid_misses():
+    """solve_line re-solves each point from its neighbours' roots: with one start a point,
+    some points of the Fig. 2 line find nothing alone, and every one is found after the
+    sweeps, the same solution solve finds with its full grid."""
+    phis = [(x, 0.0, 3.0) for x in np.linspace(0, 2 * np.pi, 25)]
+    one = dict(n_theta=1, a_fac=(1.0,), q_fac=(0.0,))
+    alone = av.solve_line(**PAPER, k=0.25, phi=phis, grid=one, sweeps=0)
+    line = av.solve_line(**PAPER, k=0.25, phi=phis, grid=one)
+    assert sum(not r.stable_solutions() for r in alone) >= 2
+    for ph, r in zip(phis, line):
+        (s,) = av.solve(**PAPER, k=0.25, phi=ph).stable_solutions()
+        assert [x.V for x in r.stable_solutions()] == [pytest.approx(s.V, abs=1e-8)]
+
+
+def test_validity_values_and_the_mirror_symmetry():
+    p = Dimensionless(**PAPER, k=0.25, phi=(0.0, 0.0, 3.0))
+    v = av.validity(p)
+    bo2, y10 = PAPER["beta"] * PAPER["Omega"] ** 2, SQ2 * PAPER["eps"] * PAPER["beta"] * PAPER["Omega"] ** 2 \
+        * abs(np.sin(-1.5)) / (PAPER["Omega"] ** 2 - 1)
+    assert v == {"eps": PAPER["eps"], "beta_Omega2": pytest.approx(bo2, rel=1e-14),
+                 "y10_max": pytest.approx(y10, rel=1e-14), "sigma": pytest.approx(p.sigma, rel=1e-14),
+                 "eps_small": True, "beta_Omega2_O1": True, "y10_O1": True, "conditions_21": True,
+                 "thresholds": {"eps_max": 0.1, "beta_Omega2": [0.1, 10.0], "y10_max": [0.1, 10.0], "a_diverge": 100.0}}
+    # x -> -x maps (eps, beta, k) to (eps k, beta/k, 1/k): the same motion, judged alike
+    for k in (2.0, 4.0):
+        a = av.validity(p.with_(k=k))
+        b = av.validity(p.with_(eps=p.eps * k, beta=p.beta / k, k=1 / k))
+        for key in ("eps", "beta_Omega2", "y10_max"):
+            assert a[key] == pytest.approx(b[key], rel=1e-12)
+        assert a["eps"] == pytest.approx(p.eps * k, rel=1e-12)
+
+
+def test_validity_at_the_primary_resonance():
+    # Omega = 1: |y10|max = inf when phi10 != phi30, 0 when they are equal (no drive of y1)
+    at = Dimensionless(eps=0.02, beta=5.0, Omega=1.0, phi=(0.0, 0.0, 3.0))
+    assert av.validity(at)["y10_max"] == np.inf and not av.validity(at)["y10_O1"]
+    flat = av.validity(at.with_(phi=(1.0, 0.0, 1.0)))
+    assert flat["y10_max"] == 0.0 and not flat["y10_O1"]
+
+
+def test_validity_thresholds_are_as_documented():
+    # eps << 1 strictly below 0.1; beta Omega^2 and |y10|max inclusive ranges [0.1, 10]
+    base = Dimensionless(eps=0.05, beta=5.0, Omega=1.0, k=0.25, phi=(0.0, 0.0, 0.0))
+    assert not av.validity(base.with_(eps=0.1))["eps_small"] and av.validity(base.with_(eps=0.0999))["eps_small"]
+    for beta in (0.1, 10.0):
+        assert av.validity(base.with_(beta=beta))["beta_Omega2_O1"]
+    for beta in (np.nextafter(0.1, 0), np.nextafter(10.0, 11)):
+        assert not av.validity(base.with_(beta=beta))["beta_Omega2_O1"]
+    # |y10|max = sqrt2 eps (beta Omega^2) / |Omega^2 - 1| (phases pi apart) lands on 10 to the bit here
+    top = Dimensionless(eps=5.298002856043063, beta=1.001, Omega=2.0, k=0.25, phi=(np.pi, 0.0, 0.0))
+    assert av.validity(top)["y10_max"] == 10.0 and av.validity(top)["y10_O1"]
+    above = av.validity(top.with_(eps=np.nextafter(top.eps, 6.0)))
+    assert above["y10_max"] > 10.0 and not above["y10_O1"]
+
+
+def _solution(V, stable=True):
+    return av.Solution(V=V, a=1.0, theta=0.0, eigenvalues=np.array([-1.0 + 0j]), stable=stable,
+                       rho=(0.05, 0.01, 0.05), modules=("forward", "forward", "forward"))
+
+
+def test_nearest_stable_among_several_and_none():
+    p = Dimensionless()
+    two = av.AveragingResult(p, [_solution(0.1), _solution(0.3), _solution(0.29, stable=False)], True)
+    assert two.nearest_stable(0.28).V == 0.3 and two.nearest_stable(0.12).V == 0.1
+    assert av.AveragingResult(p, [_solution(0.2, stable=False)], True).nearest_stable(0.2) is None
+    assert av.AveragingResult(p, [], True).nearest_stable(0.2) is None
+    assert av.AveragingResult(p, [_solution(0.1)], True, diverged=True).nearest_stable(0.1) is None
+
+
+def test_solution_to_dict_names_its_situation():
+    d = _solution(0.1).to_dict()
+    assert d["situation"] == "I" and d == json.loads(json.dumps(d))
+    assert set(d) == {"V", "a", "theta", "stable", "eigenvalues", "rho", "modules", "situation"}
