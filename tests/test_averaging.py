@@ -335,3 +335,23 @@ def test_solution_to_dict_names_its_situation():
     d = _solution(0.1).to_dict()
     assert d["situation"] == "I" and d == json.loads(json.dumps(d))
     assert set(d) == {"V", "a", "theta", "stable", "eigenvalues", "rho", "modules", "situation"}
+
+
+def test_continuation_carries_roots_one_neighbour_a_sweep():
+    """From a start grid that fails on most of the line, each of the (default 3) sweeps
+    seeds every point with the roots of its two neighbours: what is found grows by at
+    most one point either side per sweep, and every root found is solve's."""
+    phis = [(x, 0.0, 3.0) for x in np.linspace(0, 2 * np.pi, 41)]
+    poor = dict(n_theta=1, a_fac=(0.1,), q_fac=(2.0,))
+    found = []
+    for sweeps in range(5):
+        line = av.solve_line(**PAPER, k=0.25, phi=phis, grid=poor, sweeps=sweeps)
+        found.append({i for i, r in enumerate(line) if r.stable_solutions()})   # line: 4 sweeps, last
+    default = av.solve_line(**PAPER, k=0.25, phi=phis, grid=poor)
+    assert {i for i, r in enumerate(default) if r.stable_solutions()} == found[3]
+    for before, after in zip(found, found[1:]):
+        assert before < after <= before | {j for i in before for j in (i - 1, i + 1)}
+    for i in sorted(found[4])[::8]:
+        (s,) = av.solve(**PAPER, k=0.25, phi=phis[i]).stable_solutions()
+        (r,) = line[i].stable_solutions()
+        assert r.V == pytest.approx(s.V, abs=1e-8)
