@@ -37,4 +37,34 @@ EQUIVALENT: dict[str, str] = {
     "vibrodrive.rules.x_phases_opposite__mutmut_8":
         "< or <= differ only where |cos((phi10 - phi30)/2)| equals 0.5 to the last bit; the rule labels "
         "measured or swept phases, none of which lands there (phases_equal has the same boundary)",
+    # ── mutmut, vibrodrive.theory.averaging ──
+    "vibrodrive.theory.averaging.x__G__mutmut_28":
+        "np.stack(..., axis=+1) instead of axis=-1: _core returns arrays of shape (M,) for the (M, 3) rows X "
+        "(_G is only called with 2-D X), so the stacked result is 2-D and axes 1 and -1 are the same axis",
+    **{f"vibrodrive.theory.averaging.x__finish__mutmut_{n}":
+       "the AveragingResult is built with valid=None/True instead of False, but res.valid is assigned "
+       "bool(conditions_21 and not diverged) before _finish returns and nothing reads it in between"
+       for n in (4, 12)},
+    "vibrodrive.theory.averaging.x__newton__mutmut_1":
+        "_newton's default cm=True is never used: its only callers (solve, solve_line) always pass cm, "
+        "and averaging_batch has its own loop (_newton_rows)",
+    **{f"vibrodrive.theory.averaging.x__newton__mutmut_{n}":
+       "the stall counter np.zeros(M) as float instead of int: it only counts up by booleans (0/1) to at "
+       "most 40 and is compared with 3, exact in float"
+       for n in (33, 35)},
+    **{f"vibrodrive.theory.averaging.x_eta_from_averaging__mutmut_{n}":
+       "np.asarray(t) without dtype=float: t is a time (numbers); for ints or floats Omega * t + phi is the "
+       "same float array (Omega is a float), so y1, y20 and eta are identical"
+       for n in (18, 20)},
+    **{f"vibrodrive.theory.averaging.x_jacobian__mutmut_{n}":
+       "np.array([a, theta, V]) without dtype=float: for real numbers x is a float array, or an int one "
+       "when all three are ints, and x + d, x - d (d float) and abs(x[j]) are then the same floats"
+       for n in (5, 7)},
+    **{f"vibrodrive.theory.averaging.x_solve_line__mutmut_{n}":
+       "np.asarray(...) without dtype=float on numeric arguments: every value is converted again by "
+       "_as_params (float(eps), ..., tuple(float(x) for x in phi)), so the parameter sets are identical"
+       for n in (6, 8, 14, 16)},
+    "vibrodrive.theory.averaging.x_solve_line__mutmut_17":
+        "phi[:, 1] instead of phi[:, 0] in np.broadcast_arrays: that fifth array only sets the number of "
+        "points (its broadcast value `_` is discarded), and every column of phi has the same shape",
 }

@@ -434,13 +434,15 @@ def mutmut_section(mm: MutmutResult) -> list[str]:
     n_all = sum(tot.values())
     n = n_all - tot["not checked"]
     gaps = tot["survived"] + tot["no tests"]
-    tests = mm.tests if mm.tests and isinstance(mm.tests[0], str) else (mm.tests[0] if mm.tests else MUTMUT_TESTS)
+    practically = sum(EQUIVALENT.get(name, "").startswith("practically") for name, _, _ in mm.survivors)
     L = ["## mutmut on the core Python modules", "",
          f"mutmut {mutmut_version()} on {', '.join(f'`{m}.py`' for m in mm.modules)}, one kept folder per module "
-         f"(`--mutmut-keep`, then `--mutmut-rerun` after tests were added), tests `{' '.join(tests)}`; for each "
-         "mutant mutmut runs only the selected tests that call the mutated function, fastest first, stopping at "
-         "the first failure.", "",
-         f"**{n_all} mutants, {n} checked: {tot['killed']} killed, {tot['equivalent']} equivalent (argued below), "
+         "(`--mutmut-keep`, then `--mutmut-rerun` of the survivors not argued equivalent after tests were "
+         "added); the test selection of each run is in the runs table. For each mutant mutmut runs only the "
+         "selected tests that call the mutated function, fastest first, stopping at the first failure.", "",
+         f"**{n_all} mutants, {n} checked: {tot['killed']} killed, {tot['equivalent']} equivalent (argued below"
+         + (f"; {practically} of them only practically: they differ on a coincidence the argument names"
+            if practically else "") + "), "
          f"{gaps} not killed and not argued equivalent**"
          + (f"; {tot['not checked']} not checked (listed by module below)" if tot["not checked"] else "")
          + f". Kill rate {100 * tot['killed'] / max(n, 1):.1f}% of the checked, "
@@ -450,12 +452,19 @@ def mutmut_section(mm: MutmutResult) -> list[str]:
         L.append(f"| {mod} | " + " | ".join(str(rows[mod][k]) for k in COLUMNS) + " |")
     L.append("| **all** | " + " | ".join(f"**{tot[k]}**" for k in COLUMNS) + " |")
     if mm.runs:
-        L += ["", "Runs (wall time on the shared 2-core machine; `mutations/s` as mutmut reports it):", "",
-              "| folder | run | started | jobs | wall s | mutations/s |", "|---|---|---|---|---|---|"]
+        sels = []
+        for r in mm.runs:
+            if r.get("tests") and r["tests"] not in sels:
+                sels.append(r["tests"])
+        L += ["", "Runs (wall time on the shared 2-core machine, two folders at a time; `mutations/s` as mutmut "
+              "reports it; the test selections are listed below the table):", "",
+              "| folder | run | started | jobs | wall s | mutations/s | tests |", "|---|---|---|---|---|---|---|"]
         for r in mm.runs:
             rate = r.get("mutations_per_second")
+            sel = f"S{sels.index(r['tests']) + 1}" if r.get("tests") in sels else ""
             L.append(f"| {r['folder']} | {r['what']} | {r['started']} | {r['jobs']} | {r['seconds']:.0f} | "
-                     f"{'' if rate is None else f'{rate:.2f}'} |")
+                     f"{'' if rate is None else f'{rate:.2f}'} | {sel} |")
+        L += [""] + [f"* S{i + 1}: `{x}`" for i, x in enumerate(sels)]
     L += ["", "### Not killed", "",
           "Status as mutmut reports it; `equivalent` gives the argument (mutation/equivalent.py) why no input "
           "makes the mutant's result differ; a row without one is a gap in the tests.", "",
