@@ -1,7 +1,8 @@
 """Mutants that survive because they cannot change any result, each with the argument.
 
 Keys are planted mutant ids (mutation/planted.py) or mutmut mutant names; a survivor
-without an entry here is reported as a gap in the tests."""
+without an entry here is reported as a gap in the tests.  NOT_EQUIVALENT says, for gaps
+left open, what the mutant changes and why no test pins it (yet)."""
 
 EQUIVALENT: dict[str, str] = {
     "C03-no-v-reset-restart":
@@ -67,4 +68,8 @@ EQUIVALENT: dict[str, str] = {
     "vibrodrive.theory.averaging.x_solve_line__mutmut_17":
         "phi[:, 1] instead of phi[:, 0] in np.broadcast_arrays: that fifth array only sets the number of "
         "points (its broadcast value `_` is discarded), and every column of phi has the same shape",
+}
+
+
+NOT_EQUIVALENT: dict[str, str] = {
 }

@@ -30,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from planted import C_TESTS, MUTANTS, Mutant  # noqa: E402
-from equivalent import EQUIVALENT  # noqa: E402
+from equivalent import EQUIVALENT, NOT_EQUIVALENT  # noqa: E402
 
 FMU_REL = Path("build") / "VibroDrive_ThreeModuleSystem.fmu"
 MUTMUT_MODULES = ["parameters", "rules", "theory/averaging", "analysis/stickslip", "fmu/simulation"]
@@ -472,7 +472,8 @@ def mutmut_section(mm: MutmutResult) -> list[str]:
     cell = lambda s: s.replace("|", "\\|")[:160]  # noqa: E731
     for name, status, diff in sorted(mm.survivors, key=lambda s: (s[0] not in EQUIVALENT, s[0])):
         a, b = changed_lines(diff)
-        L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {EQUIVALENT.get(name, '**no: a gap**')} |")
+        why = EQUIVALENT.get(name) or f"**no: a gap**{': ' + NOT_EQUIVALENT[name] if name in NOT_EQUIVALENT else ''}"
+        L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {why} |")
     L += ["", "mutmut's last lines:", "", "```", mm.log_tail, "```", ""]
     return L
 

@@ -160,7 +160,8 @@ def test_steady_state_uses_the_driver_it_is_given():
         sim.steady_state(P, fmu=FakeDriver(stop=True))
 
 
-def test_driver_is_one_process_wide_instance():
+def test_driver_is_one_process_wide_instance(monkeypatch):
+    monkeypatch.setattr(sim, "_driver", None)        # as in a fresh process: created on first use
     d = sim.driver()
     assert isinstance(d, FMUDriver) and sim.driver() is d and d.n_modules == 3
 
@@ -185,3 +186,29 @@ def test_cvode_window_agrees_with_co_simulation(fmu):
 def test_cvode_window_refuses_a_wrong_number_of_phases():
     with pytest.raises(ParameterError, match="phi must be 3 phases"):
         sim.steady_state_model_exchange(Dimensionless(phi=(0.0, 0.0, 0.0, 0.0)), t_settle=10.0, periods=2)
+
+
+def test_cvode_window_is_an_me_run_of_fmpy_with_cvode(monkeypatch):
+    """What steady_state_model_exchange asks of fmpy: Model Exchange with CVode (not the
+    FMU's own co-simulation solver), the rtol given, the output grid of samples_per_period
+    a period (the window's times on it), the window's outputs, up to the window's end; by
+    default the window of steady_state (1500, 20 periods; period 2 here)."""
+    calls = []
+
+    def record(path, **kw):
+        calls.append(kw)
+        raise Started
+
+    monkeypatch.setattr(sim, "simulate_fmu", record)
+    p = STICK_SLIP.with_(Omega=math.pi)
+    with pytest.raises(Started):
+        sim.steady_state_model_exchange(p)
+    with pytest.raises(Started):
+        sim.steady_state_model_exchange(p, t_settle=10.0, periods=4, rtol=1e-7, samples_per_period=4)
+    default, given = calls
+    assert default["fmi_type"] == "ModelExchange" and default["solver"] == "CVode"
+    assert default["stop_time"] == averaging_window(2.0, 1500.0, 20)[2] == 1540.0
+    assert default["relative_tolerance"] == 1e-10 and default["output_interval"] == 2.0 / 8
+    assert default["output"] == sim.steady_outputs(3) and default["start_values"] == p.to_dimensional().fmu_values()
+    assert given["stop_time"] == averaging_window(2.0, 10.0, 4)[2] and given["relative_tolerance"] == 1e-7
+    assert given["output_interval"] == 2.0 / 4
