@@ -11,6 +11,7 @@ import pytest
 
 from vibrodrive.analysis.stickslip import ANTI_PHASE, IN_PHASE, PHASE_NEAR, STICK_MIN, classify, eta_correlation, phase_relation
 from vibrodrive.theory.averaging import solve
+from vibrodrive.theory.averaging_batch import solve_points
 from vibrodrive.parameters import PAPER, Dimensional, Dimensionless
 from vibrodrive.fmu.simulation import steady_state
 
@@ -98,3 +99,17 @@ def test_steady_state_to_dict(fmu):
     assert dim.to_dict()["V_mps"] == dim.V_mps and type(dim.V_mps) is float
     # halves in dimensionless units for a dimensional run too
     assert dim.V_halves == pytest.approx(s.V_halves, rel=1e-6)
+
+
+def test_solve_points_equals_solve_off_the_figure_lines():
+    """averaging_batch.solve_points is bit for bit averaging.solve (its rows iterate as
+    `_newton` does) also off the lines test_averaging_points covers: phi10 = pi on Fig. 2's
+    line, near the primary resonance, a large eps and k > 1, with and without the ripple."""
+    pts = [(PAPER.eps, PAPER.beta, PAPER.Omega, 0.25, (math.pi, 0.0, 3.0)),
+           (0.02, 5.01, 1.006, 0.33, (5.98, 1.0, 2.0)), (0.15, 7.28, 1.398, 0.27, (1.886, 0.5, 4.0)),
+           (0.05, 2.87, 1.492, 0.61, (5.32, 2.0, 0.3)), (0.05, 5.49, 1.213, 1.4, (2.58, 0.0, 5.0))]
+    for cm in (False, True):
+        batch = solve_points(*(np.array([p[j] for p in pts]) for j in range(4)), np.array([p[4] for p in pts]),
+                             cm_oscillation=cm)
+        for p, b in zip(pts, batch):
+            assert b.to_dict() == solve(*p, cm_oscillation=cm).to_dict()
