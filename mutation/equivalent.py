@@ -68,8 +68,38 @@ EQUIVALENT: dict[str, str] = {
     "vibrodrive.theory.averaging.x_solve_line__mutmut_17":
         "phi[:, 1] instead of phi[:, 0] in np.broadcast_arrays: that fifth array only sets the number of "
         "points (its broadcast value `_` is discarded), and every column of phi has the same shape",
+    "vibrodrive.theory.averaging.x__newton__mutmut_40":
+        "practically: nrm >= tol instead of nrm > tol keeps a row active only if its residual norm is "
+        "exactly 1e-12 to the bit; it then tries one more damped step, kept only if it lowers the norm",
+    "vibrodrive.theory.averaging.x__unique__mutmut_6":
+        "practically: the dedup key of solve_line's roots uses exp(theta) for a: copies of one root with theta "
+        "2 pi apart are kept as two rows, which only lets the continuation run its remaining sweeps from the "
+        "same roots (nothing new converges) and _finish removes the copies (theta mod 2 pi); two distinct roots "
+        "would merge only if they shared theta and V to 1e-7",
+    **{f"vibrodrive.theory.averaging.x__unique__mutmut_{n}":
+       "practically: the dedup key of solve_line's roots takes cos V or sin V for one of cos theta, sin theta: "
+       "copies of one root (theta mod 2 pi) still share the key; two distinct roots of a point would merge "
+       "only if they shared a, V and the other of cos/sin theta to 1e-7"
+       for n in (8, 10)},
+    "vibrodrive.theory.averaging.x__unique__mutmut_12":
+        "practically: the dedup grid 1/(1e7 + 1) instead of 1e-7 only moves which copies of a root, closer "
+        "than 1e-7, fall on either side of a rounding boundary; copies left over only let the continuation "
+        "run its remaining sweeps from the same roots and _finish removes them (1e-6)",
+
 }
 
 
 NOT_EQUIVALENT: dict[str, str] = {
+    "vibrodrive.theory.averaging.x__newton__mutmut_2":
+        "iteration limit 41 instead of 40: changes a result only where a start still improves after 40 damped "
+        "steps; no probe point of mutation/differential.py (59) and no bit-identity point does",
+    "vibrodrive.theory.averaging.x__newton__mutmut_21":
+        "the first residual of the ripple model (cm=True) evaluated without the ripple: only the first "
+        "step's acceptance compares with it; identical results on every probe and bit-identity point",
+    "vibrodrive.theory.averaging.x__newton__mutmut_44":
+        "the run-off guard looks at theta instead of log a: rows running off to a -> 0 or infinity iterate "
+        "on (to no root) and rows with |theta| >= 25 stop; identical results on every probe point",
+    "vibrodrive.theory.averaging.x__unique__mutmut_3":
+        "the dedup key divided by 1e7 merges every root of a point into one row: solve_line then keeps one "
+        "root a point; no point with two distinct roots was found (300 random parameter sets) to test it on",
 }
