@@ -86,6 +86,31 @@ EQUIVALENT: dict[str, str] = {
         "than 1e-7, fall on either side of a rounding boundary; copies left over only let the continuation "
         "run its remaining sweeps from the same roots and _finish removes them (1e-6)",
 
+    # ── mutmut, vibrodrive.analysis.stickslip ──
+    **{f"vibrodrive.analysis.stickslip.x__cols__mutmut_{n}":
+       "a column read without dtype float/int (to_numpy() / astype(None)): for the numeric columns of a frame "
+       "as simulate returns it (or read back from CSV) the values are the same numbers, and every use - "
+       "comparisons with 0/1/-1, the set {-1, 0, 1} - {ma, mb}, LETTER.get (hash(1.0) == hash(1)), "
+       "differences, np.interp, np.rint - gives the same results for int and float"
+       for n in (2, 6, 8, 10, 12)},
+    **{f"vibrodrive.analysis.stickslip.x_eta_correlation__mutmut_{n}":
+       "the eta column read without dtype=float: rules.correlation converts both signals with "
+       "np.asarray(x, float) itself"
+       for n in (5, 8)},
+    "vibrodrive.analysis.stickslip.x_switching_pattern__mutmut_9":
+        "module x read without dtype=float: it is only compared (x[j + 1] > x[j]), the same for int and float",
+    "vibrodrive.analysis.stickslip.x_switching_pattern__mutmut_54":
+        "_segment_modes gets None for t: it never reads t (only mode, time_stuck, switches and x)",
+    "vibrodrive.analysis.stickslip.x_switching_pattern__mutmut_72":
+        "len(seq) > 2 instead of > 1 before dropping a last mode equal to the first: a mode is appended only "
+        "when it differs from the one before, so a two-entry seq never ends with its first mode",
+    "vibrodrive.analysis.stickslip.x_stick_intervals__mutmut_69":
+        "ds >= 0 instead of ds > 0 for a stick episode inside one interval: with ds = 0 the appended "
+        "(mid, mid) has zero length and the final `if b > a` drops it",
+    "vibrodrive.analysis.stickslip.x__segment_modes__mutmut_39":
+        "the marker of an unresolvable interval 100 instead of 99: neither is a mode, both print as '?' "
+        "(LETTER.get(m, '?')) and differ from every real mode in the merge test",
+
 }
 
 
