@@ -111,6 +111,19 @@ EQUIVALENT: dict[str, str] = {
         "the marker of an unresolvable interval 100 instead of 99: neither is a mode, both print as '?' "
         "(LETTER.get(m, '?')) and differ from every real mode in the merge test",
 
+    # ── mutmut, vibrodrive.fmu.simulation ──
+    "vibrodrive.fmu.simulation.x__window_result__mutmut_1":
+        "_window_result's default unit=2.0 is never used: its two callers (steady_state, "
+        "steady_state_model_exchange) always pass the unit",
+    **{f"vibrodrive.fmu.simulation.x__window_result__mutmut_{n}":
+       "the samples converted without dtype=float: they are the float arrays FMUDriver.get returns or lists "
+       "of np.interp floats, and for integer samples every later expression (X / unit, differences over "
+       "t1 - t0, np.rint) gives the same values"
+       for n in (6, 8)},
+    "vibrodrive.fmu.simulation.x__window_result__mutmut_54":
+        "the switch counts kept as floats (astype(None)): they are whole numbers after np.rint and are "
+        "turned into ints where they leave (int(sw.sum()), int(x) per module)",
+
 }
 
 
