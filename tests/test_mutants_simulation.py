@@ -212,3 +212,19 @@ def test_cvode_window_is_an_me_run_of_fmpy_with_cvode(monkeypatch):
     assert default["output"] == sim.steady_outputs(3) and default["start_values"] == p.to_dimensional().fmu_values()
     assert given["stop_time"] == averaging_window(2.0, 10.0, 4)[2] and given["relative_tolerance"] == 1e-7
     assert given["output_interval"] == 2.0 / 4
+
+
+def test_sample_columns_and_types():
+    """time first and float (also for integer times), then the outputs asked for; modes and
+    switch counts as integers, everything else as floats."""
+    names = ["X", "module[1].mode", "module[2].switches", "module[2].time_stuck", "W_friction"]
+    frame = sim.sample(P, [0, 2, 4], names, fmu=FakeDriver())
+    assert list(frame.columns) == ["time"] + names and frame["time"].dtype == float
+    assert list(frame["time"]) == [0.0, 2.0, 4.0] and list(frame["module[2].switches"]) == [0, 1, 2]
+    assert [frame[n].dtype.kind for n in names] == ["f", "i", "i", "f", "f"]
+
+
+def test_sample_refuses_what_is_no_parameter_set():
+    with pytest.raises(TypeError) as e:
+        sim.sample({"k": 0.25}, [0.0], fmu=FakeDriver())
+    assert str(e.value) == "expected Dimensionless or Dimensional parameters, got dict"
