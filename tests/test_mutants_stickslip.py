@@ -100,6 +100,8 @@ def test_stuck_time_rounded_above_the_interval_is_cut_to_it():
     ([(0, 0), (3.2, 1), (3.6, 0)], "S F"),
     ([(0, 1), (3.2, 0), (3.6, -1)], "F S B"),        # two switches to a new mode: the third one between
     ([(0, -1), (3.2, 1), (3.6, 0)], "B F S"),
+    ([(0, 1), (3.2, -1), (3.6, 0)], "F B S"),          # ... the hidden one backward
+    ([(0, 0), (3.2, -1), (3.6, 1)], "S B F"),
     ([(0, 1), (3.2, 0), (3.4, -1), (3.6, 1)], "F ?"),  # three switches in one interval: unresolvable
     ([(0, 1), (2.5, 0), (4.5, -1), (6.5, 1)], "F S B"),
 ])
