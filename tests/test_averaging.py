@@ -355,3 +355,27 @@ def test_continuation_carries_roots_one_neighbour_a_sweep():
         (s,) = av.solve(**PAPER, k=0.25, phi=phis[i]).stable_solutions()
         (r,) = line[i].stable_solutions()
         assert r.V == pytest.approx(s.V, abs=1e-8)
+
+
+def test_mirror_x_to_minus_x_reverses_the_solution():
+    """x -> -x maps (eps, beta, k) to (eps k, beta/k, 1/k): the paper's optimum (V = 0.454,
+    module 2 always forward) becomes V = -0.454 with module 2 always backward."""
+    k = 0.25
+    (s,) = av.solve(**PAPER, k=k, phi=(0.0, 0.0, 3.1)).solutions
+    (m,) = av.solve(PAPER["eps"] * k, PAPER["beta"] / k, PAPER["Omega"], 1 / k, (0.0, 0.0, 3.1)).solutions
+    assert s.modules == ("alternating", "forward", "alternating") and s.stable and m.stable
+    assert m.modules == ("alternating", "backward", "alternating")
+    assert m.V == pytest.approx(-s.V, abs=1e-9) and m.a == pytest.approx(s.a, rel=1e-9)
+    assert m.rho == pytest.approx(s.rho, rel=1e-9) and m.situation is None and s.situation == "II"
+
+
+def test_each_root_once_and_its_rho_with_the_ripple():
+    # near resonance (a = 1.86 > 1) every start converges to the one root: listed once
+    r = av.solve(PAPER["eps"], PAPER["beta"], 1.05, 0.25, (0.0, 0.0, 3.1))
+    assert len(r.solutions) == 1 and r.solutions[0].a > 1.5
+    # with the ripple of V the reported rho and regimes are those of the ripple model
+    (s,) = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0), cm_oscillation=True).stable_solutions()
+    C, S = av.velocity_coefficients(s.a, s.theta, PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.0, 0.0, 3.0), True)
+    assert s.rho == pytest.approx(tuple(np.hypot(C, S)), rel=1e-12)
+    C0, S0 = av.velocity_coefficients(s.a, s.theta, PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.0, 0.0, 3.0))
+    assert not np.allclose(s.rho, np.hypot(C0, S0), rtol=1e-3)
