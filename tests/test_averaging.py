@@ -379,3 +379,18 @@ def test_each_root_once_and_its_rho_with_the_ripple():
     assert s.rho == pytest.approx(tuple(np.hypot(C, S)), rel=1e-12)
     C0, S0 = av.velocity_coefficients(s.a, s.theta, PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.0, 0.0, 3.0))
     assert not np.allclose(s.rho, np.hypot(C0, S0), rtol=1e-3)
+
+
+@pytest.mark.parametrize("point", [
+    (0.05, 6.748598928679364, 1.4173624858768417, 0.5615219434124649, (1.904008891790084, 1.7493997150940617, 1.6013928483953153)),
+    (0.15, 4.531837812705673, 1.1981476168670433, 1.1946003401212713, (4.980441724364625, 3.90926739285703, 6.2138198693009725)),
+    (0.02, 2.5071608876491926, 0.84419083047206, 0.7350475251276369, (0.2760957787909324, 0.22418580334633095, 3.2351418703601045)),
+])
+def test_default_start_grid_finds_what_a_dense_grid_finds(point):
+    """Off the paper's parameters (k > 1, Omega < 1, phases spread): the 72 default starts
+    find the solutions 720 starts spread over theta, a/10 .. 10 a and V find."""
+    dense = dict(n_theta=16, a_fac=tuple(np.geomspace(0.1, 10, 9)), q_fac=(-1.0, -0.5, 0.0, 0.5, 1.0))
+    found, ref = av.solve(*point), av.solve(*point, grid=dense)
+    assert ref.solutions and len(found.solutions) == len(ref.solutions)
+    for s, r in zip(found.solutions, ref.solutions):
+        assert (s.V, s.a, s.stable) == (pytest.approx(r.V, abs=1e-8), pytest.approx(r.a, rel=1e-7), r.stable)
