@@ -124,10 +124,82 @@ EQUIVALENT: dict[str, str] = {
         "the switch counts kept as floats (astype(None)): they are whole numbers after np.rint and are "
         "turned into ints where they leave (int(sw.sum()), int(x) per module)",
 
+    "vibrodrive.theory.averaging.x__finish__mutmut_36":
+        "max(axis=+1) instead of axis=-1 over fbar's (n, 3) residuals: the same axis of a 2-D array",
+    "vibrodrive.theory.averaging.x__finish__mutmut_70":
+        "(dtheta - pi) % 2 pi instead of (dtheta + pi) % 2 pi: the two differ by 2 pi before the modulo, "
+        "so the wrapped angle difference is the same",
+    "vibrodrive.theory.averaging.x__finish__mutmut_94":
+        "the solution loop filters on theta <= 100 (always true, theta is reduced mod 2 pi) instead of "
+        "a <= 100: when some a > 100 the result is diverged and its solutions are cleared, otherwise every "
+        "a is <= 100 and both filters keep all",
+    "vibrodrive.theory.averaging.x__finish__mutmut_97":
+        "the eigenvalues function averaging_batch passes is ignored and each Jacobian recomputed: "
+        "solve_points' eigenvalues are those of jacobian bit for bit (its contract, tested in "
+        "test_averaging_points and test_mutation_kills), so only the time differs",
+    **{f"vibrodrive.theory.averaging.x__newton__mutmut_{n}":
+       "practically: the pseudo-inverse fallback runs only when np.linalg.solve finds a stacked J + 1e-13 I "
+       "exactly singular (a zero pivot), which needs an exact cancellation in a finite-difference Jacobian; "
+       "no probe or test point reaches it"
+       for n in (107, 108, 109, 110)},
+    **{f"vibrodrive.theory.averaging.{name}":
+       "practically: a comparison made inclusive (or exclusive) at a tolerance edge - it differs only for a "
+       "value exactly on the edge to the bit (a residual norm of exactly 1e-9 or 1e-7, an amplitude of "
+       "exactly 100, V exactly equal to rho_i, a difference of exactly 1e-6)"
+       for name in ("x__finish__mutmut_17", "x__finish__mutmut_38", "x__finish__mutmut_57", "x__finish__mutmut_65",
+                    "x__finish__mutmut_75", "x__finish__mutmut_81", "x__finish__mutmut_92", "x__finish__mutmut_95",
+                    "x__finish__mutmut_142", "x__newton__mutmut_45", "x__newton__mutmut_178",
+                    "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_58")},
+    **{f"vibrodrive.theory.averaging.{name}":
+       "practically: _finish's duplicate test loosened or tightened where copies of one root agree to "
+       "~1e-9 (they converged to |G| < 1e-9) and distinct roots differ by far more than 1e-6: it changes "
+       "the result only for two distinct roots of one point agreeing in a, theta or V to the loosened bound"
+       for name in ("x__finish__mutmut_52", "x__finish__mutmut_53", "x__finish__mutmut_58",
+                    "x__finish__mutmut_59", "x__finish__mutmut_61", "x__finish__mutmut_66",
+                    "x__finish__mutmut_76")},
+
+    **{f"vibrodrive.theory.averaging.x_solve_line__mutmut_{n}":
+       "practically: the continuation's `changed` is always true, so solve_line runs all its sweeps even "
+       "when one changes nothing: those re-solve from the same converged roots, their copies are merged by "
+       "_unique (1e-7) behind the rows already there and by _finish (1e-6), which keeps the first copy"
+       for n in (52, 64)},
+
 }
 
 
 NOT_EQUIVALENT: dict[str, str] = {
+    "vibrodrive.theory.averaging.x_solve_line__mutmut_62":
+        "`changed = ...` instead of `changed |= ...`: the sweeps stop when the last point of a sweep gained "
+        "nothing even if others did, so roots may travel fewer points; no line found where the last point "
+        "stays unchanged while an earlier one still gains",
+    "vibrodrive.theory.averaging.x_solve_line__mutmut_26":
+        "points with a finite |y10|max > 100 join the continuation: they stay 'diverged' but their roots seed "
+        "their neighbours; changes a result only where such a seed finds a root the neighbour's own starts "
+        "and other seeds miss",
+    "vibrodrive.theory.averaging.x_solve_line__mutmut_59":
+        "rows with a residual below 1 (not 1e-9) kept as a point's roots: _finish rejects the non-roots "
+        "(|fbar| <= 1e-7), but as seeds they are extra starts for the neighbours; identical on every probe",
+    "vibrodrive.theory.averaging.x__starts__mutmut_24":
+        "theta starts spaced 3 pi/8 instead of 2 pi/8 (reaching 2.6 pi): at (eps, beta, Omega, k) = (0.02, "
+        "5.013, 1.0061, 0.326), phi = (5.98, 2.79, 6.16), near the primary resonance, this mutant finds a "
+        "stable solution (V = 0.038, a = 0.10; 720 dense starts find it too) that the original's 72 starts "
+        "miss ('no steady-state solution'): the mutant is right there and the library is not - reported, "
+        "not fixed (a change of the default start grid moves every result in its last digits)",
+    **{f"vibrodrive.theory.averaging.x__starts__mutmut_{n}":
+       "the start grid changed (a_ref floor, the order of the starts, their a or V spread): the same roots "
+       "to the Newton tolerance (~1e-9) on every probe point; a test would have to pin the starts"
+       for n in (10, 19, 28, 31, 32, 33)},
+    "vibrodrive.theory.averaging.x__finish__mutmut_74":
+        "the theta wrap taken modulo 3 pi: copies of one root found at theta just above 0 and just below "
+        "2 pi are listed twice; needs a root within 1e-6 of theta = 0, not found on the probes",
+    "vibrodrive.theory.averaging.x__finish__mutmut_77":
+        "`break` for `continue` at the first duplicate: the roots after it are lost; changes a result only "
+        "at a point with two or more distinct roots, none found (300 random parameter sets)",
+    **{f"vibrodrive.theory.averaging.x__finish__mutmut_{n}":
+       "the divergence flag no longer raised by a root with a > 100 (only by |y10|max): such roots are then "
+       "dropped silently instead of the result being 'diverged'; no probe point has a root beyond a = 100 "
+       "while |y10|max <= 100"
+       for n in (79, 80, 84, 85)},
     "vibrodrive.theory.averaging.x__newton__mutmut_2":
         "iteration limit 41 instead of 40: changes a result only where a start still improves after 40 damped "
         "steps; no probe point of mutation/differential.py (59) and no bit-identity point does",

@@ -351,6 +351,9 @@ def test_continuation_carries_roots_one_neighbour_a_sweep():
     assert {i for i, r in enumerate(default) if r.stable_solutions()} == found[3]
     for before, after in zip(found, found[1:]):
         assert before < after <= before | {j for i in before for j in (i - 1, i + 1)}
+    # the first point of a line seeds the second: only point 18 is found alone, 17 and 16 follow
+    short = av.solve_line(**PAPER, k=0.25, phi=[phis[18], phis[17], phis[16]], grid=poor)
+    assert 18 in found[0] and not {16, 17} & found[0] and all(r.stable_solutions() for r in short)
     for i in sorted(found[4])[::8]:
         (s,) = av.solve(**PAPER, k=0.25, phi=phis[i]).stable_solutions()
         (r,) = line[i].stable_solutions()
