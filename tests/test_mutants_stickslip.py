@@ -104,6 +104,8 @@ def test_stuck_time_rounded_above_the_interval_is_cut_to_it():
     ([(0, 0), (3.2, -1), (3.6, 1)], "S B F"),
     ([(0, 1), (3.2, 0), (3.4, -1), (3.6, 1)], "F ?"),  # three switches in one interval: unresolvable
     ([(0, 1), (2.5, 0), (4.5, -1), (6.5, 1)], "F S B"),
+    ([(0, 1), (3.2, -1), (3.6, 1), (4.2, 0), (4.6, 1)], "F B F S"),   # reversal, then a stick next interval
+    ([(0, 0), (3.2, -1), (3.6, 0), (4.1, 1), (4.9, 0)], "S B S F"),   # back and forward slides from rest
 ])
 def test_pattern_of_one_module(segments, pattern):
     assert an.switching_pattern(frame(np.arange(9.0), segments), 1, 0.0, 8.0) == pattern
@@ -126,9 +128,9 @@ def test_pattern_window_edges_allow_1e9_relative(t_start, t_end):
     tol0, tol1 = 1e-9 * max(1.0, abs(t_start)), 1e-9 * max(1.0, abs(t_end))
     t = [t_start - 1.9 * tol0, t_start - tol0, (2 * t_start + t_end) / 3, (t_start + 2 * t_end) / 3,
          t_end + tol1, t_end + 1.9 * tol1]
-    f = pd.DataFrame({"time": t, "module[1].mode": [-1, 1, 1, 0, -1, 0],
-                      "module[1].time_stuck": [0, 0, 0, 0.01, 0.02, 0.03], "module[1].switches": [0, 1, 1, 2, 3, 4]})
-    assert an.switching_pattern(f, 1, t_start, t_end) == "F S B"
+    f = pd.DataFrame({"time": t, "module[1].mode": [-1, 0, 1, 0, -1, 1],
+                      "module[1].time_stuck": [0, 0, 0, 0.01, 0.02, 0.02], "module[1].switches": [0, 1, 2, 3, 4, 5]})
+    assert an.switching_pattern(f, 1, t_start, t_end) == "S F S B"
 
 
 # ── analyse_frame and the report ────────────────────────────────────────────
