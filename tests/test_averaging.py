@@ -291,7 +291,10 @@ def test_validity_values_and_the_mirror_symmetry():
         b = av.validity(p.with_(eps=p.eps * k, beta=p.beta / k, k=1 / k))
         for key in ("eps", "beta_Omega2", "y10_max"):
             assert a[key] == pytest.approx(b[key], rel=1e-12)
+        assert a["eps_small"] == b["eps_small"]
         assert a["eps"] == pytest.approx(p.eps * k, rel=1e-12)
+    # eps k = 0.12 is not small although eps = 0.03 and eps / k are
+    assert not av.validity(p.with_(eps=0.03, k=4.0))["eps_small"] and av.validity(p.with_(eps=0.03))["eps_small"]
 
 
 def test_validity_at_the_primary_resonance():
@@ -388,12 +391,37 @@ def test_each_root_once_and_its_rho_with_the_ripple():
     (0.05, 6.748598928679364, 1.4173624858768417, 0.5615219434124649, (1.904008891790084, 1.7493997150940617, 1.6013928483953153)),
     (0.15, 4.531837812705673, 1.1981476168670433, 1.1946003401212713, (4.980441724364625, 3.90926739285703, 6.2138198693009725)),
     (0.02, 2.5071608876491926, 0.84419083047206, 0.7350475251276369, (0.2760957787909324, 0.22418580334633095, 3.2351418703601045)),
+    (0.02, 3.8174880867278715, 0.787033684538571, 1.1613936612585856, (1.3509102084987563, 4.220824999594331, 1.8875950419309886)),
 ])
 def test_default_start_grid_finds_what_a_dense_grid_finds(point):
     """Off the paper's parameters (k > 1, Omega < 1, phases spread): the 72 default starts
-    find the solutions 720 starts spread over theta, a/10 .. 10 a and V find."""
+    find the solutions 720 starts spread over theta, a/10 .. 10 a and V find (none at the
+    last point, where the iteration also meets starts that no damped step improves)."""
     dense = dict(n_theta=16, a_fac=tuple(np.geomspace(0.1, 10, 9)), q_fac=(-1.0, -0.5, 0.0, 0.5, 1.0))
     found, ref = av.solve(*point), av.solve(*point, grid=dense)
-    assert ref.solutions and len(found.solutions) == len(ref.solutions)
+    assert len(found.solutions) == len(ref.solutions) == (point[2] > 0.8)
     for s, r in zip(found.solutions, ref.solutions):
         assert (s.V, s.a, s.stable) == (pytest.approx(r.V, abs=1e-8), pytest.approx(r.a, rel=1e-7), r.stable)
+
+
+def test_messages_of_the_result():
+    assert av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)).message == "1 solution(s), 1 stable"
+    res = av.solve(PAPER["eps"], PAPER["beta"], 1.0005, 0.25, (0.0, 0.0, 3.0))
+    assert res.message == ("primary resonance: amplitude diverges (|Omega^2-1| = 0.001, |y10|max = 173, bound "
+                           "a <= 100); no finite steady state; conditions (21) violated: y10_O1")
+    none = av.solve(PAPER["eps"], 0.0, 1.1, 0.25, (0.0, 0.0, 3.0))      # no drive: no amplitude a > 0
+    assert none.solutions == [] and not none.diverged
+    assert none.message == ("no steady-state solution (a > 0) of the averaged equations; "
+                            "conditions (21) violated: beta_Omega2_O1, y10_O1")
+
+
+def test_extra_starts_are_used():
+    """A start grid that misses the paper's optimum finds it from one extra (a, theta, V)
+    guess, given as a (1, 3) array or a flat triple."""
+    poor = dict(n_theta=1, a_fac=(0.1,), q_fac=(2.0,))
+    (s,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)).stable_solutions()
+    assert not av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor).stable_solutions()
+    guess = (s.a * 1.1, s.theta + 0.1, s.V * 0.9)
+    for extra in ([guess], guess):
+        (r,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor, extra_starts=extra).stable_solutions()
+        assert (r.V, r.a) == (pytest.approx(s.V, abs=1e-9), pytest.approx(s.a, rel=1e-8))
