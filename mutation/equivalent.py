@@ -164,10 +164,44 @@ EQUIVALENT: dict[str, str] = {
        "_unique (1e-7) behind the rows already there and by _finish (1e-6), which keeps the first copy"
        for n in (52, 64)},
 
+    "vibrodrive.theory.averaging.x_solve__mutmut_8":
+        "the early return at divergence taken only for an infinite |y10|max: for a finite |y10|max > 100 "
+        "the roots are searched, but _finish then flags the result diverged (|y10|max > A_DIVERGE), clears "
+        "the solutions and writes the same message, which depends only on the parameters and validity",
+    "vibrodrive.theory.averaging.x_solve__mutmut_27":
+        "the diverged early return passes a (1, 3) zero row with an empty residual vector: numpy's boolean "
+        "index with the empty mask selects no row, so _finish sees no candidate as with zeros((0, 3))",
+    "vibrodrive.theory.averaging.x_solve__mutmut_28":
+        "the diverged early return passes zeros((0, 4)) instead of zeros((0, 3)): no row either way",
+    "vibrodrive.theory.averaging.x__newton__mutmut_46":
+        "practically: the run-off guard |log a| < 26 instead of < 25 keeps iterating rows with a between "
+        "e^-26 and e^-25 (or e^25 and e^26) a little longer; no root of interest lies there (a > 100 is "
+        "divergence) and every probe gives identical results",
+    **{f"vibrodrive.theory.averaging.{name}":
+       "practically: a comparison made inclusive (or exclusive) at a tolerance edge - it differs only for a "
+       "value exactly on the edge to the bit (|y10|max exactly 100, V exactly -rho_i, the largest real part "
+       "of the eigenvalues exactly -1e-7 max(1, |ev|))"
+       for name in ("x_solve__mutmut_15", "x__finish__mutmut_147", "x__finish__mutmut_153")},
+    **{f"vibrodrive.theory.averaging.x__finish__mutmut_{n}":
+       "practically: the stability margin -1e-7 max(1, |ev|) scaled differently (-1e-7 / max(1, |ev|), "
+       "-1e-7 max(2, |ev|)): a solution's verdict changes only if its largest real part lies between the two "
+       "margins, within 2e-7 of zero - a centre up to the Jacobian's differencing error, reported not stable "
+       "either way"
+       for n in (154, 161)},
+    "vibrodrive.analysis.stickslip.x_switching_pattern__mutmut_11":
+        "without an x column the direction of a slide from rest and back is read from t / 0 instead of t * 0: "
+        "for the times of a frame (>= 0: runs start from rest at 0 and never go back) t / 0 is nan at 0 and "
+        "inf after, so x[j + 1] > x[j] is false as for the flat t * 0 and the slide is reported backward "
+        "alike (numpy warns about the division)",
+
 }
 
 
 NOT_EQUIVALENT: dict[str, str] = {
+    "vibrodrive.theory.averaging.x__finish__mutmut_18":
+        "candidate roots filtered at residual < 1 instead of < 1e-9 before the |fbar| <= 1e-7 check: a start "
+        "that stalled within ~1e-7 of a root is then listed as a solution (to 1e-7) instead of dropped; "
+        "identical wherever some start converges to each root, as on every probe",
     "vibrodrive.theory.averaging.x_solve_line__mutmut_62":
         "`changed = ...` instead of `changed |= ...`: the sweeps stop when the last point of a sweep gained "
         "nothing even if others did, so roots may travel fewer points; no line found where the last point "
