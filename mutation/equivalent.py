@@ -194,6 +194,12 @@ EQUIVALENT: dict[str, str] = {
         "inf after, so x[j + 1] > x[j] is false as for the flat t * 0 and the slide is reported backward "
         "alike (numpy warns about the division)",
 
+    # ── mutmut, vibrodrive.parameters ──
+    "vibrodrive.parameters.xǁDimensionlessǁ__post_init____mutmut_21":
+        "`if paper or True`: paper (the module's _PAPER) is None only while PAPER itself is built, from a "
+        "Dimensional with every field given, so no field is None then and the condition is not evaluated; "
+        "afterwards paper is always set",
+
 }
 
 

@@ -133,3 +133,9 @@ def test_with_changes_only_what_is_named():
     q = p.with_(k=0.5)
     assert (q.k, q.phi, q.eps, q.beta, q.Omega) == (0.5, p.phi, p.eps, p.beta, p.Omega) and p.k == 0.75
     assert message(p.with_, k=-1) == "k must be >= 0, got -1.0"
+
+
+@pytest.mark.parametrize("cls,name", [(Dimensional, "phi0"), (Dimensionless, "phi")])
+def test_phases_may_be_negative(cls, name):
+    # a phase is any finite angle: only the masses, stiffness, frequencies and friction have signs
+    assert getattr(cls(**{name: (-1.0, 0.0, -7.5)}), name) == (-1.0, 0.0, -7.5)
