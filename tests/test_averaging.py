@@ -425,3 +425,21 @@ def test_extra_starts_are_used():
     for extra in ([guess], guess):
         (r,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor, extra_starts=extra).stable_solutions()
         assert (r.V, r.a) == (pytest.approx(s.V, abs=1e-9), pytest.approx(s.a, rel=1e-8))
+
+
+def test_parameters_as_a_mapping_or_a_sequence():
+    """fbar and validity take a Dimensionless, a mapping or a sequence (eps, beta, Omega,
+    k, phi): the same set gives the same numbers (values unlike the paper's defaults)."""
+    p = Dimensionless(eps=0.05, beta=3.0, Omega=1.3, k=0.6, phi=(0.5, 0.0, 2.0))
+    as_map = {"eps": 0.05, "beta": 3.0, "Omega": 1.3, "k": 0.6, "phi": [0.5, 0, 2]}
+    as_seq = (0.05, 3.0, 1.3, 0.6, (0.5, 0, 2))
+    args = (np.array([0.3, 0.8]), np.array([0.4, 2.0]), np.array([0.01, -0.02]))
+    for q in (as_map, as_seq):
+        assert np.array_equal(av.fbar(*args, q), av.fbar(*args, p)) and av.validity(q) == av.validity(p)
+
+
+def test_averages_default_to_the_paper_model():
+    x = (0.7, 1.3, 0.02, 0.05, 3.0, 1.3, 0.6, (0.5, 0.0, 2.0))
+    for plain, explicit in zip(av.averages(*x), av.averages(*x, cm=False)):
+        assert np.array_equal(plain, explicit)
+    assert not np.allclose(av.averages(*x)[1], av.averages(*x, cm=True)[1])
