@@ -200,6 +200,17 @@ EQUIVALENT: dict[str, str] = {
         "Dimensional with every field given, so no field is None then and the condition is not evaluated; "
         "afterwards paper is always set",
 
+    "vibrodrive.theory.averaging.x__core__mutmut_1":
+        "_core's default cm=True is never used: its callers (fbar, _G, averaging_batch) always pass cm",
+    **{f"vibrodrive.theory.averaging.x_averages__mutmut_{n}":
+       "V, theta, k converted without dtype=float: for real numbers (ints included) every expression they "
+       "enter (-V / rho, cos/sin theta, (1 + k) / pi) is the same float"
+       for n in (29, 31)},
+    **{f"vibrodrive.theory.averaging.x_fbar__mutmut_{n}":
+       "a, theta or V converted without dtype=float: for real numbers (ints included) _core's expressions "
+       "and afth / a give the same floats"
+       for n in (24, 26, 28, 30, 32, 34)},
+
 }
 
 
