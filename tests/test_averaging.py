@@ -443,3 +443,14 @@ def test_averages_default_to_the_paper_model():
     for plain, explicit in zip(av.averages(*x), av.averages(*x, cm=False)):
         assert np.array_equal(plain, explicit)
     assert not np.allclose(av.averages(*x)[1], av.averages(*x, cm=True)[1])
+
+
+def test_velocity_coefficients_without_y1():
+    """a = 0 (no first mode): the modules move with y20 alone, eq. (30): module 2's
+    coefficient is sqrt2 c2 / 3 and modules 1 and 3 get -c2 / (3 sqrt2) each, all finite."""
+    eps, beta, Om, phi = PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.5, 0.0, 2.0)
+    W = eps * beta * Om ** 3 / (SQ2 * (Om ** 2 - 3))
+    c2 = W * (np.cos(phi[0]) + np.cos(phi[2]) - 2 * np.cos(phi[1]))
+    C, S = av.velocity_coefficients(0.0, 0.3, eps, beta, Om, phi)
+    assert np.all(np.isfinite(C)) and np.all(np.isfinite(S))
+    assert C == pytest.approx([-c2 / (3 * SQ2), SQ2 * c2 / 3, -c2 / (3 * SQ2)], rel=1e-12)
