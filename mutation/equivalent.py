@@ -211,6 +211,12 @@ EQUIVALENT: dict[str, str] = {
        "and afth / a give the same floats"
        for n in (24, 26, 28, 30, 32, 34)},
 
+    **{f"vibrodrive.theory.averaging.x_velocity_coefficients__mutmut_{n}":
+       "`- 0 * c1` instead of `+ 0 * c1` (the term only broadcasts module 2's coefficient to c1's shape): "
+       "x - 0 * c1 equals x + 0 * c1 for every finite x and c1 (at most the sign of a zero result differs, "
+       "and -0.0 == 0.0 in every use: hypot, products, comparisons)"
+       for n in (59, 91)},
+
 }
 
 

@@ -14,6 +14,7 @@ Two parts, both on temporary copies of the project (the work tree is never touch
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import functools
 import json
 import os
@@ -232,7 +233,7 @@ def resume_mutmut(tree: Path, jobs: int, timeout: float, t: float | None = None)
     return collect_mutmut(mutmut, tree, env, log, t)
 
 
-def rerun_mutmut(tree: Path, jobs: int, timeout: float) -> MutmutResult:
+def rerun_mutmut(tree: Path, jobs: int, timeout: float, only=()) -> MutmutResult:
     """Re-judge every mutant of the kept folder `tree` that is neither killed nor argued
     equivalent against the project's current tests and test selection (`selection`):
     the tests are copied in afresh and mutmut reruns the mutants it is given by name.
@@ -241,7 +242,8 @@ def rerun_mutmut(tree: Path, jobs: int, timeout: float) -> MutmutResult:
     t = time.perf_counter()
     mutmut, env = _mutmut_env(tree)
     names = [name for name, status in _statuses(mutmut, tree, env)
-             if status not in ("killed", "timeout", "not checked") and name not in EQUIVALENT]
+             if status not in ("killed", "timeout", "not checked") and name not in EQUIVALENT
+             and (not only or any(fnmatch.fnmatch(name, pat) for pat in only))]
     shutil.rmtree(tree / "tests")
     shutil.copytree(ROOT / "tests", tree / "tests", ignore=IGNORE)
     if not names:
@@ -509,6 +511,8 @@ def main(argv=None) -> int:
                     help="only report the verdicts of the mutmut runs kept in these folders (merged)")
     ap.add_argument("--mutmut-rerun", type=Path, nargs="+",
                     help="in these kept folders, re-judge every mutant not killed against the current tests")
+    ap.add_argument("--mutmut-only", nargs="+", default=(),
+                    help="with --mutmut-rerun: only the survivors whose names match these patterns (fnmatch)")
     ap.add_argument("--keep-planted", action="store_true",
                     help="with --skip-planted: keep the planted part of the existing report (--out) verbatim")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation.md")
@@ -534,7 +538,7 @@ def main(argv=None) -> int:
         if args.mutmut_collect:
             mm = merge([resume_mutmut(d, args.jobs, 0) for d in args.mutmut_collect])
         elif args.mutmut_rerun:
-            mm = merge([rerun_mutmut(d, args.jobs, args.mutmut_timeout) for d in args.mutmut_rerun])
+            mm = merge([rerun_mutmut(d, args.jobs, args.mutmut_timeout, args.mutmut_only) for d in args.mutmut_rerun])
         elif args.mutmut_resume:
             mm = resume_mutmut(args.mutmut_resume, args.jobs, args.mutmut_timeout)
         else:
