@@ -417,12 +417,12 @@ def test_messages_of_the_result():
 
 def test_extra_starts_are_used():
     """A start grid that misses the paper's optimum finds it from one extra (a, theta, V)
-    guess, given as a (1, 3) array or a flat triple."""
+    guess, given as a (1, 3) array, a flat triple or among other guesses."""
     poor = dict(n_theta=1, a_fac=(0.1,), q_fac=(2.0,))
     (s,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)).stable_solutions()
     assert not av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor).stable_solutions()
     guess = (s.a * 1.1, s.theta + 0.1, s.V * 0.9)
-    for extra in ([guess], guess):
+    for extra in ([guess], guess, [(0.05, 0.0, 0.0), guess]):
         (r,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor, extra_starts=extra).stable_solutions()
         assert (r.V, r.a) == (pytest.approx(s.V, abs=1e-9), pytest.approx(s.a, rel=1e-8))
 
