@@ -217,10 +217,21 @@ EQUIVALENT: dict[str, str] = {
        "and -0.0 == 0.0 in every use: hypot, products, comparisons)"
        for n in (59, 91)},
 
+    **{f"vibrodrive.theory.averaging.x_solve__mutmut_{n}":
+       "extra_starts converted without dtype=float: for numbers (ints included) np.log of the a column and "
+       "the stacking with the float start grid give the same float rows"
+       for n in (48, 50)},
+    "vibrodrive.theory.averaging.x_solve__mutmut_52":
+        "reshape(-2, 3) instead of reshape(-1, 3): numpy (2.4 here) takes any negative size as the one "
+        "unknown dimension, so the shape is the same",
+
 }
 
 
 NOT_EQUIVALENT: dict[str, str] = {
+    "vibrodrive.theory.averaging.x_validity__mutmut_62":
+        "|y10|max = 0.1 made exclusive: differs only for a parameter set whose computed |y10|max is 0.1 to "
+        "the bit; the upper edge 10 is tested so, but no set landing on 0.1 exactly was found",
     "vibrodrive.theory.averaging.x__finish__mutmut_18":
         "candidate roots filtered at residual < 1 instead of < 1e-9 before the |fbar| <= 1e-7 check: a start "
         "that stalled within ~1e-7 of a root is then listed as a solution (to 1e-7) instead of dropped; "
