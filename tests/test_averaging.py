@@ -220,3 +220,237 @@ def test_nearest_stable_picks_the_attractor_of_the_simulation():
     for s in stable:
         assert res.nearest_stable(s.V + 1e-3) is s
     assert res.nearest_stable(float("nan")) is None
+
+
+# ── written for mutants mutmut left alive (issue 12, item 4) ──────────────────
+@pytest.mark.parametrize("V, modules, expected", [
+    (0.1, ("forward", "forward", "forward"), "I"),
+    (0.5, ("forward", "forward", "forward"), "I"),
+    (0.1, ("alternating", "forward", "alternating"), "II"),
+    (0.1, ("forward", "alternating", "forward"), "III"),
+    (0.1, ("forward", "alternating", "alternating"), "IV"),
+    (0.1, ("alternating", "alternating", "forward"), "V"),
+    (0.1, ("alternating", "alternating", "alternating"), "VIII"),
+    (0.0, ("forward", "forward", "forward"), None),           # Table 1 is for V > 0
+    (-0.1, ("forward", "forward", "forward"), None),
+    (-0.1, ("backward", "backward", "backward"), None),
+    (0.1, ("forward", "backward", "forward"), None),          # a module always backward: not in Table 1
+])
+def test_situation_of_table_1(V, modules, expected):
+    assert av.situation(V, modules) == expected
+
+
+def fd_jacobian(x, params, cm, h=1e-5):
+    """Central differences of fbar with another step than the module's."""
+    J = np.empty((3, 3))
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = h
+        J[:, j] = (av.fbar(*(x + d), params, cm) - av.fbar(*(x - d), params, cm)) / (2 * h)
+    return J
+
+
+@pytest.mark.parametrize("cm", [False, True])
+def test_jacobian_is_the_derivative_of_fbar(cm):
+    p = Dimensionless(eps=PAPER["eps"], beta=PAPER["beta"], Omega=PAPER["Omega"], k=0.25, phi=(0.0, 0.0, 3.1))
+    s = av.solve(p.eps, p.beta, p.Omega, p.k, p.phi).stable_solutions()[0]
+    x = np.array([s.a, s.theta, s.V])
+    J = av.jacobian(*x, p, cm_oscillation=cm)
+    assert np.allclose(J, fd_jacobian(x, p, cm), rtol=1e-6, atol=1e-9)
+    if not cm:   # the default is the paper's model, without the ripple of V
+        assert np.array_equal(av.jacobian(*x, p), J)
+        assert not np.allclose(J, av.jacobian(*x, p, cm_oscillation=True), rtol=1e-3)
+
+
+def test_continuation_recovers_what_a_poor_start_grid_misses():
+    """solve_line re-solves each point from its neighbours' roots: with one start a point,
+    some points of the Fig. 2 line find nothing alone, and every one is found after the
+    sweeps, the same solution solve finds with its full grid."""
+    phis = [(x, 0.0, 3.0) for x in np.linspace(0, 2 * np.pi, 25)]
+    one = dict(n_theta=1, a_fac=(1.0,), q_fac=(0.0,))
+    alone = av.solve_line(**PAPER, k=0.25, phi=phis, grid=one, sweeps=0)
+    line = av.solve_line(**PAPER, k=0.25, phi=phis, grid=one)
+    assert sum(not r.stable_solutions() for r in alone) >= 2
+    for ph, r in zip(phis, line):
+        (s,) = av.solve(**PAPER, k=0.25, phi=ph).stable_solutions()
+        assert [x.V for x in r.stable_solutions()] == [pytest.approx(s.V, abs=1e-8)]
+
+
+def test_validity_values_and_the_mirror_symmetry():
+    p = Dimensionless(**PAPER, k=0.25, phi=(0.0, 0.0, 3.0))
+    v = av.validity(p)
+    bo2, y10 = PAPER["beta"] * PAPER["Omega"] ** 2, SQ2 * PAPER["eps"] * PAPER["beta"] * PAPER["Omega"] ** 2 \
+        * abs(np.sin(-1.5)) / (PAPER["Omega"] ** 2 - 1)
+    assert v == {"eps": PAPER["eps"], "beta_Omega2": pytest.approx(bo2, rel=1e-14),
+                 "y10_max": pytest.approx(y10, rel=1e-14), "sigma": pytest.approx(p.sigma, rel=1e-14),
+                 "eps_small": True, "beta_Omega2_O1": True, "y10_O1": True, "conditions_21": True,
+                 "thresholds": {"eps_max": 0.1, "beta_Omega2": [0.1, 10.0], "y10_max": [0.1, 10.0], "a_diverge": 100.0}}
+    # x -> -x maps (eps, beta, k) to (eps k, beta/k, 1/k): the same motion, judged alike
+    for k in (2.0, 4.0):
+        a = av.validity(p.with_(k=k))
+        b = av.validity(p.with_(eps=p.eps * k, beta=p.beta / k, k=1 / k))
+        for key in ("eps", "beta_Omega2", "y10_max"):
+            assert a[key] == pytest.approx(b[key], rel=1e-12)
+        assert a["eps_small"] == b["eps_small"]
+        assert a["eps"] == pytest.approx(p.eps * k, rel=1e-12)
+    # eps k = 0.12 is not small although eps = 0.03 and eps / k are
+    assert not av.validity(p.with_(eps=0.03, k=4.0))["eps_small"] and av.validity(p.with_(eps=0.03))["eps_small"]
+
+
+def test_validity_at_the_primary_resonance():
+    # Omega = 1: |y10|max = inf when phi10 != phi30, 0 when they are equal (no drive of y1)
+    at = Dimensionless(eps=0.02, beta=5.0, Omega=1.0, phi=(0.0, 0.0, 3.0))
+    assert av.validity(at)["y10_max"] == np.inf and not av.validity(at)["y10_O1"]
+    flat = av.validity(at.with_(phi=(1.0, 0.0, 1.0)))
+    assert flat["y10_max"] == 0.0 and not flat["y10_O1"]
+
+
+def test_validity_thresholds_are_as_documented():
+    # eps << 1 strictly below 0.1; beta Omega^2 and |y10|max inclusive ranges [0.1, 10]
+    base = Dimensionless(eps=0.05, beta=5.0, Omega=1.0, k=0.25, phi=(0.0, 0.0, 0.0))
+    assert not av.validity(base.with_(eps=0.1))["eps_small"] and av.validity(base.with_(eps=0.0999))["eps_small"]
+    for beta in (0.1, 10.0):
+        assert av.validity(base.with_(beta=beta))["beta_Omega2_O1"]
+    for beta in (np.nextafter(0.1, 0), np.nextafter(10.0, 11)):
+        assert not av.validity(base.with_(beta=beta))["beta_Omega2_O1"]
+    # |y10|max = sqrt2 eps (beta Omega^2) / |Omega^2 - 1| (phases pi apart) lands on 10 to the bit here
+    top = Dimensionless(eps=5.298002856043063, beta=1.001, Omega=2.0, k=0.25, phi=(np.pi, 0.0, 0.0))
+    assert av.validity(top)["y10_max"] == 10.0 and av.validity(top)["y10_O1"]
+    above = av.validity(top.with_(eps=np.nextafter(top.eps, 6.0)))
+    assert above["y10_max"] > 10.0 and not above["y10_O1"]
+
+
+def _solution(V, stable=True):
+    return av.Solution(V=V, a=1.0, theta=0.0, eigenvalues=np.array([-1.0 + 0j]), stable=stable,
+                       rho=(0.05, 0.01, 0.05), modules=("forward", "forward", "forward"))
+
+
+def test_nearest_stable_among_several_and_none():
+    p = Dimensionless()
+    two = av.AveragingResult(p, [_solution(0.1), _solution(0.3), _solution(0.29, stable=False)], True)
+    assert two.nearest_stable(0.28).V == 0.3 and two.nearest_stable(0.12).V == 0.1
+    assert av.AveragingResult(p, [_solution(0.2, stable=False)], True).nearest_stable(0.2) is None
+    assert av.AveragingResult(p, [], True).nearest_stable(0.2) is None
+    assert av.AveragingResult(p, [_solution(0.1)], True, diverged=True).nearest_stable(0.1) is None
+
+
+def test_solution_to_dict_names_its_situation():
+    d = _solution(0.1).to_dict()
+    assert d["situation"] == "I" and d == json.loads(json.dumps(d))
+    assert set(d) == {"V", "a", "theta", "stable", "eigenvalues", "rho", "modules", "situation"}
+
+
+def test_continuation_carries_roots_one_neighbour_a_sweep():
+    """From a start grid that fails on most of the line, each of the (default 3) sweeps
+    seeds every point with the roots of its two neighbours: what is found grows by at
+    most one point either side per sweep, and every root found is solve's."""
+    phis = [(x, 0.0, 3.0) for x in np.linspace(0, 2 * np.pi, 41)]
+    poor = dict(n_theta=1, a_fac=(0.1,), q_fac=(2.0,))
+    found = []
+    for sweeps in range(5):
+        line = av.solve_line(**PAPER, k=0.25, phi=phis, grid=poor, sweeps=sweeps)
+        found.append({i for i, r in enumerate(line) if r.stable_solutions()})   # line: 4 sweeps, last
+    default = av.solve_line(**PAPER, k=0.25, phi=phis, grid=poor)
+    assert {i for i, r in enumerate(default) if r.stable_solutions()} == found[3]
+    for before, after in zip(found, found[1:]):
+        assert before < after <= before | {j for i in before for j in (i - 1, i + 1)}
+    # the first point of a line seeds the second: only point 18 is found alone, 17 and 16 follow
+    short = av.solve_line(**PAPER, k=0.25, phi=[phis[18], phis[17], phis[16]], grid=poor)
+    assert 18 in found[0] and not {16, 17} & found[0] and all(r.stable_solutions() for r in short)
+    for i in sorted(found[4])[::8]:
+        (s,) = av.solve(**PAPER, k=0.25, phi=phis[i]).stable_solutions()
+        (r,) = line[i].stable_solutions()
+        assert r.V == pytest.approx(s.V, abs=1e-8)
+
+
+def test_mirror_x_to_minus_x_reverses_the_solution():
+    """x -> -x maps (eps, beta, k) to (eps k, beta/k, 1/k): the paper's optimum (V = 0.454,
+    module 2 always forward) becomes V = -0.454 with module 2 always backward."""
+    k = 0.25
+    (s,) = av.solve(**PAPER, k=k, phi=(0.0, 0.0, 3.1)).solutions
+    (m,) = av.solve(PAPER["eps"] * k, PAPER["beta"] / k, PAPER["Omega"], 1 / k, (0.0, 0.0, 3.1)).solutions
+    assert s.modules == ("alternating", "forward", "alternating") and s.stable and m.stable
+    assert m.modules == ("alternating", "backward", "alternating")
+    assert m.V == pytest.approx(-s.V, abs=1e-9) and m.a == pytest.approx(s.a, rel=1e-9)
+    assert m.rho == pytest.approx(s.rho, rel=1e-9) and m.situation is None and s.situation == "II"
+
+
+def test_each_root_once_and_its_rho_with_the_ripple():
+    # near resonance (a = 1.86 > 1) every start converges to the one root: listed once
+    r = av.solve(PAPER["eps"], PAPER["beta"], 1.05, 0.25, (0.0, 0.0, 3.1))
+    assert len(r.solutions) == 1 and r.solutions[0].a > 1.5
+    # with the ripple of V the reported rho and regimes are those of the ripple model
+    (s,) = av.solve(**PAPER, k=0.75, phi=(0.0, 0.0, 3.0), cm_oscillation=True).stable_solutions()
+    C, S = av.velocity_coefficients(s.a, s.theta, PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.0, 0.0, 3.0), True)
+    assert s.rho == pytest.approx(tuple(np.hypot(C, S)), rel=1e-12)
+    C0, S0 = av.velocity_coefficients(s.a, s.theta, PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.0, 0.0, 3.0))
+    assert not np.allclose(s.rho, np.hypot(C0, S0), rtol=1e-3)
+
+
+@pytest.mark.parametrize("point", [
+    (0.05, 6.748598928679364, 1.4173624858768417, 0.5615219434124649, (1.904008891790084, 1.7493997150940617, 1.6013928483953153)),
+    (0.15, 4.531837812705673, 1.1981476168670433, 1.1946003401212713, (4.980441724364625, 3.90926739285703, 6.2138198693009725)),
+    (0.02, 2.5071608876491926, 0.84419083047206, 0.7350475251276369, (0.2760957787909324, 0.22418580334633095, 3.2351418703601045)),
+    (0.02, 3.8174880867278715, 0.787033684538571, 1.1613936612585856, (1.3509102084987563, 4.220824999594331, 1.8875950419309886)),
+])
+def test_default_start_grid_finds_what_a_dense_grid_finds(point):
+    """Off the paper's parameters (k > 1, Omega < 1, phases spread): the 72 default starts
+    find the solutions 720 starts spread over theta, a/10 .. 10 a and V find (none at the
+    last point, where the iteration also meets starts that no damped step improves)."""
+    dense = dict(n_theta=16, a_fac=tuple(np.geomspace(0.1, 10, 9)), q_fac=(-1.0, -0.5, 0.0, 0.5, 1.0))
+    found, ref = av.solve(*point), av.solve(*point, grid=dense)
+    assert len(found.solutions) == len(ref.solutions) == (point[2] > 0.8)
+    for s, r in zip(found.solutions, ref.solutions):
+        assert (s.V, s.a, s.stable) == (pytest.approx(r.V, abs=1e-8), pytest.approx(r.a, rel=1e-7), r.stable)
+
+
+def test_messages_of_the_result():
+    assert av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)).message == "1 solution(s), 1 stable"
+    res = av.solve(PAPER["eps"], PAPER["beta"], 1.0005, 0.25, (0.0, 0.0, 3.0))
+    assert res.message == ("primary resonance: amplitude diverges (|Omega^2-1| = 0.001, |y10|max = 173, bound "
+                           "a <= 100); no finite steady state; conditions (21) violated: y10_O1")
+    none = av.solve(PAPER["eps"], 0.0, 1.1, 0.25, (0.0, 0.0, 3.0))      # no drive: no amplitude a > 0
+    assert none.solutions == [] and not none.diverged
+    assert none.message == ("no steady-state solution (a > 0) of the averaged equations; "
+                            "conditions (21) violated: beta_Omega2_O1, y10_O1")
+
+
+def test_extra_starts_are_used():
+    """A start grid that misses the paper's optimum finds it from one extra (a, theta, V)
+    guess, given as a (1, 3) array, a flat triple or among other guesses."""
+    poor = dict(n_theta=1, a_fac=(0.1,), q_fac=(2.0,))
+    (s,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)).stable_solutions()
+    assert not av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor).stable_solutions()
+    guess = (s.a * 1.1, s.theta + 0.1, s.V * 0.9)
+    for extra in ([guess], guess, [(0.05, 0.0, 0.0), guess]):
+        (r,) = av.solve(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1), grid=poor, extra_starts=extra).stable_solutions()
+        assert (r.V, r.a) == (pytest.approx(s.V, abs=1e-9), pytest.approx(s.a, rel=1e-8))
+
+
+def test_parameters_as_a_mapping_or_a_sequence():
+    """fbar and validity take a Dimensionless, a mapping or a sequence (eps, beta, Omega,
+    k, phi): the same set gives the same numbers (values unlike the paper's defaults)."""
+    p = Dimensionless(eps=0.05, beta=3.0, Omega=1.3, k=0.6, phi=(0.5, 0.0, 2.0))
+    as_map = {"eps": 0.05, "beta": 3.0, "Omega": 1.3, "k": 0.6, "phi": [0.5, 0, 2]}
+    as_seq = (0.05, 3.0, 1.3, 0.6, (0.5, 0, 2))
+    args = (np.array([0.3, 0.8]), np.array([0.4, 2.0]), np.array([0.01, -0.02]))
+    for q in (as_map, as_seq):
+        assert np.array_equal(av.fbar(*args, q), av.fbar(*args, p)) and av.validity(q) == av.validity(p)
+
+
+def test_averages_default_to_the_paper_model():
+    x = (0.7, 1.3, 0.02, 0.05, 3.0, 1.3, 0.6, (0.5, 0.0, 2.0))
+    for plain, explicit in zip(av.averages(*x), av.averages(*x, cm=False)):
+        assert np.array_equal(plain, explicit)
+    assert not np.allclose(av.averages(*x)[1], av.averages(*x, cm=True)[1])
+
+
+def test_velocity_coefficients_without_y1():
+    """a = 0 (no first mode): the modules move with y20 alone, eq. (30): module 2's
+    coefficient is sqrt2 c2 / 3 and modules 1 and 3 get -c2 / (3 sqrt2) each, all finite."""
+    eps, beta, Om, phi = PAPER["eps"], PAPER["beta"], PAPER["Omega"], (0.5, 0.0, 2.0)
+    W = eps * beta * Om ** 3 / (SQ2 * (Om ** 2 - 3))
+    c2 = W * (np.cos(phi[0]) + np.cos(phi[2]) - 2 * np.cos(phi[1]))
+    C, S = av.velocity_coefficients(0.0, 0.3, eps, beta, Om, phi)
+    assert np.all(np.isfinite(C)) and np.all(np.isfinite(S))
+    assert C == pytest.approx([-c2 / (3 * SQ2), SQ2 * c2 / 3, -c2 / (3 * SQ2)], rel=1e-12)
