@@ -1,92 +1,158 @@
 """The averaging prediction at many points in one vectorised pass (issue 9: a sweep's
 averaging cost), with exactly the results of `averaging.solve` at each point.
 
-`solve_points` batches the Newton rows of all points (the same iteration, row by row,
-as averaging._newton) and the stability Jacobians; `_G_rows` evaluates the averaged
-equations with the parameter-only terms computed once, by the same expressions, so the
-results agree bit for bit (tests/test_averaging_points.py).
+`solve_points` runs the Newton iteration of averaging._newton on the rows (starts) of all
+points at once, and bit for bit: every quantity is computed by the same floating-point
+expressions as averaging._core, elementwise. What makes it cheap is not recomputing:
+- the residual at the current iterate is the one computed when it was accepted;
+- of the three forward differences, each recomputes only what its perturbed coordinate
+  changes (log a: not the trigonometry of theta; theta: not exp; V: neither the module
+  velocity amplitudes rho_i nor any trigonometry), from the stored terms of the iterate;
+- module 2's rho_2 depends on the phases only (its velocity has no y1 part);
+- the parameter-only terms are computed once per point, not per row;
+- the convergence filter of `_finish` reuses the stored residuals.
+tests/test_averaging_points.py checks the results against `solve` point by point.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..parameters import Dimensionless
-from .averaging import _G, _GRID, _P, SQ2, A_DIVERGE, _core, _finish, _starts, jacobian, validity
-class _Rows:
-    """Per-row constants of `_G` (they depend on the parameters only), computed by the
-    same expressions as velocity_coefficients/_core so that `_G_rows` reproduces `_G`
-    bit for bit; cm_oscillation is not supported here."""
+from ..parameters import Dimensionless, ParameterError
+from .averaging import _GRID, SQ2, A_DIVERGE, _finish, _starts, jacobian, validity
 
-    def __init__(self, P):
-        eps, beta, Om, k, p1, p2, p3 = P
-        self.P = P
-        W = eps * beta * Om ** 3 / (SQ2 * (Om ** 2 - 3.0))
+_LAM = np.array([1.0, 0.5, 0.2, 0.05])[:, None]   # the damping steps of averaging._newton
+_S3 = 3 * SQ2
+
+
+class _Consts:
+    """The parameter-only terms of averaging._core, one entry per point (arrays), by the
+    same expressions as velocity_coefficients and _core.
+
+    scalar_pow: Omega**2 and Omega**3 by Python's float pow, as _core computes them when
+    it gets the parameters as floats (fbar, jacobian: the filter and the stability of
+    _finish); numpy's array power (which _newton sees, its parameters being arrays) can
+    differ from it in the last bit."""
+
+    NAMES = ("Om", "c2", "s2", "cmc", "cms", "rho1", "k1pi", "bo2", "sig", "p1", "p3", "den")
+
+    def __init__(self, eps, beta, Om, k, p1, p2, p3, cm, scalar_pow=False):
+        if scalar_pow:
+            Om2, Om3 = (np.array([w ** q for w in Om.tolist()]) for q in (2, 3))
+        else:
+            Om2, Om3 = Om ** 2, Om ** 3
+        W = eps * beta * Om3 / (SQ2 * (Om2 - 3.0))
         self.c2 = W * (np.cos(p1) + np.cos(p3) - 2 * np.cos(p2))
         self.s2 = -W * (np.sin(p1) + np.sin(p3) - 2 * np.sin(p2))
+        # module 2's velocity has no y1 part: its rho_2 is a constant (C2 + 0 * c1 in
+        # velocity_coefficients only changes the sign of a zero, which hypot ignores)
+        C1, S1 = SQ2 * self.c2 / 3, SQ2 * self.s2 / 3
+        self.cm = cm
+        if cm:   # the forced ripple of V (velocity_coefficients, cm=True)
+            A = eps * beta * Om / 3
+            self.cmc = A * (np.cos(p1) + np.cos(p2) + np.cos(p3))
+            self.cms = A * (np.sin(p1) + np.sin(p2) + np.sin(p3))
+            C1, S1 = C1 - self.cmc, S1 + self.cms
+        else:
+            self.cmc = self.cms = np.zeros_like(Om)
+        self.rho1 = np.maximum(np.hypot(C1, S1), 1e-300)
         self.Om = Om
         self.k1pi = (1.0 + k) / np.pi
-        self.bo2 = beta * Om ** 2
-        self.sig = (Om ** 2 - 1.0) / eps
+        self.bo2 = beta * Om2
+        self.sig = (Om2 - 1.0) / eps
         self.p1, self.p3 = p1, p3
         self.den = 2 * SQ2 * Om
 
-    def take(self, rows):
-        new = _Rows.__new__(_Rows)
-        for name, v in self.__dict__.items():
-            new.__dict__[name] = tuple(q[rows] for q in v) if name == "P" else v[rows]
-        return new
-
-    def tile(self, n):
-        new = _Rows.__new__(_Rows)
-        for name, v in self.__dict__.items():
-            new.__dict__[name] = tuple(np.tile(q, n) for q in v) if name == "P" else np.tile(v, n)
+    def take(self, idx):
+        new = _Consts.__new__(_Consts)
+        new.cm = self.cm
+        for name in self.NAMES:
+            setattr(new, name, getattr(self, name)[idx])
         return new
 
 
-def _G_rows(X, R: _Rows):
-    """`_G(X, R.P, False)` without recomputing the parameter-only terms."""
-    a, th, V = np.exp(X[:, 0]), X[:, 1], X[:, 2]
-    ct, st = np.cos(th), np.sin(th)
-    c1, s1 = a * R.Om * ct, -a * R.Om * st
-    c2, s2 = R.c2, R.s2
-    C0, C1, C2 = -(3 * c1 + c2) / (3 * SQ2), SQ2 * c2 / 3 + 0 * c1, (3 * c1 - c2) / (3 * SQ2)
-    S0, S1, S2 = -(3 * s1 + s2) / (3 * SQ2), SQ2 * s2 / 3 + 0 * s1, (3 * s1 - s2) / (3 * SQ2)
+def _trig(th, K):
+    """cos, sin of theta and the bo2 terms of f_a and a f_theta (they depend on theta only)."""
+    return (np.cos(th), np.sin(th), K.bo2 * (np.sin(K.p3 - th) - np.sin(K.p1 - th)),
+            K.bo2 * (np.cos(K.p3 - th) - np.cos(K.p1 - th)))
 
-    def one(C, S):
-        rho = np.maximum(np.hypot(C, S), 1e-300)
-        x = np.clip(-V / rho, -1.0, 1.0)
-        amp = R.k1pi * np.sqrt(1.0 - x * x) / rho
-        return R.k1pi * np.arccos(x) - 1.0, amp * (C * ct - S * st), amp * (S * ct + C * st)
 
-    r0, c0, s0 = one(C0, S0)
-    r1, _, _ = one(C1, S1)
-    r2, c2m, s2m = one(C2, S2)
-    fa = (2 * (c0 - c2m) + R.bo2 * (np.sin(R.p3 - th) - np.sin(R.p1 - th))) / R.den
-    afth = (-2 * (s0 - s2m) - R.bo2 * (np.cos(R.p3 - th) - np.cos(R.p1 - th))
-            - SQ2 * a * R.sig) / R.den
+def _coef(a, ct, st, K):
+    """C_i, S_i of modules 1 and 3 (velocity_coefficients)."""
+    c1, s1 = a * K.Om * ct, -a * K.Om * st
+    C0, C2 = -(3 * c1 + K.c2) / _S3, (3 * c1 - K.c2) / _S3
+    S0, S2 = -(3 * s1 + K.s2) / _S3, (3 * s1 - K.s2) / _S3
+    if K.cm:
+        return C0 - K.cmc, S0 + K.cms, C2 - K.cmc, S2 + K.cms
+    return C0, S0, C2, S2
+
+
+def _rho(C, S):
+    return np.maximum(np.hypot(C, S), 1e-300)
+
+
+def _mod(V, C, S, rho, ct, st, K):
+    """<r>, <cos(Omega t+theta) r>, <sin(Omega t+theta) r> of one module (averages)."""
+    x = np.clip(-V / rho, -1.0, 1.0)
+    amp = K.k1pi * np.sqrt(1.0 - x * x) / rho
+    return K.k1pi * np.arccos(x) - 1.0, amp * (C * ct - S * st), amp * (S * ct + C * st)
+
+
+def _r1(V, K):
+    return K.k1pi * np.arccos(np.clip(-V / K.rho1, -1.0, 1.0)) - 1.0
+
+
+def _residual(V, C0, S0, C2, S2, rho0, rho2, r1, ct, st, Ta, Tc, asig, K):
+    """(f_a, a f_theta, f_V) of _core from the terms above, stacked on the last axis."""
+    r0, c0, s0 = _mod(V, C0, S0, rho0, ct, st, K)
+    r2, c2m, s2m = _mod(V, C2, S2, rho2, ct, st, K)
+    fa = (2 * (c0 - c2m) + Ta) / K.den
+    afth = (-2 * (s0 - s2m) - Tc - asig) / K.den
     return np.stack([fa, afth, -(r0 + r1 + r2) / 3.0], axis=-1)
 
 
-def _newton_rows(X, P, cm, group, iters=40, tol=1e-12):
-    """`_newton` for rows belonging to several points at once (group: point of each row).
+def _at(a, th, V, K):
+    """Residual (f_a, a f_theta, f_V) at (a, theta, V) and the terms kept for the
+    differences: a, cos theta, sin theta, the two bo2 terms, rho_1, rho_3."""
+    ct, st, Ta, Tc = _trig(th, K)
+    C0, S0, C2, S2 = _coef(a, ct, st, K)
+    rho0, rho2 = _rho(C0, S0), _rho(C2, S2)
+    G = _residual(V, C0, S0, C2, S2, rho0, rho2, _r1(V, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
+    return G, (a, ct, st, Ta, Tc, rho0, rho2)
 
-    Row by row the same iteration as `_newton`: every operation is elementwise per row,
-    only active rows are computed (an inactive row is never updated there either), a
-    point whose rows all stop just idles (once no row of a point improves, none will:
-    the iteration is deterministic in X), and the pinv fallback for a singular
-    Jacobian applies per point, as `_newton` applies it to its one point."""
+
+def _differences(Xa, T, K, h):
+    """The three forward-difference residuals of averaging._newton (X + h_j e_j), each
+    from the kept terms T of X, recomputing only what coordinate j changes. Adding
+    h_j * 0 to the other coordinates leaves them unchanged (none is -0.0: starts and
+    steps are sums with a positive-zero or nonzero term), so this is exact."""
+    a, ct, st, Ta, Tc, rho0, rho2 = T
+    V = Xa[:, 2]
+    r1 = _r1(V, K)
+    asig = SQ2 * a * K.sig
+    a0 = np.exp(Xa[:, 0] + h[:, 0])
+    C = _coef(a0, ct, st, K)
+    G0 = _residual(V, *C, _rho(C[0], C[1]), _rho(C[2], C[3]), r1, ct, st, Ta, Tc, SQ2 * a0 * K.sig, K)
+    ct1, st1, Ta1, Tc1 = _trig(Xa[:, 1] + h[:, 1], K)
+    C = _coef(a, ct1, st1, K)
+    G1 = _residual(V, *C, _rho(C[0], C[1]), _rho(C[2], C[3]), r1, ct1, st1, Ta1, Tc1, asig, K)
+    V2 = V + h[:, 2]
+    G2 = _residual(V2, *_coef(a, ct, st, K), rho0, rho2, _r1(V2, K), ct, st, Ta, Tc, asig, K)
+    return G0, G1, G2
+
+
+def _newton_rows(X, K, group, iters=40, tol=1e-12):
+    """averaging._newton for the rows of several points at once (group: the point of each
+    row, K: the constants per point), with its results row by row.
+
+    Only active rows are computed (an inactive row is never updated in _newton either); a
+    point whose rows all stop idles (once no row of a point improves, none will: the
+    iteration is deterministic in X); the pinv fallback for a singular Jacobian applies per
+    point, as _newton applies it to its one point."""
     X = X.copy()
     M = len(X)
-    lam = np.array([1.0, 0.5, 0.2, 0.05])[:, None, None]
-    R = None if cm else _Rows(P)
-
-    def G_of(Xr, rows, reps):
-        if R is None:
-            Pr = tuple(np.tile(q[rows], reps) for q in P)
-            return _G(Xr, Pr, cm)
-        return _G_rows(Xr, R.take(rows).tile(reps) if reps > 1 else R.take(rows))
-
-    G = G_of(X, np.arange(M), 1)
+    npts = group.max() + 1
+    G, T = _at(np.exp(X[:, 0]), X[:, 1], X[:, 2], K.take(group))
+    T = [t.copy() for t in T]
     nrm = np.linalg.norm(G, axis=1)
     stall = np.zeros(M, int)
     alive = np.ones(M, bool)           # rows of points whose `_newton` loop has not ended
@@ -94,67 +160,88 @@ def _newton_rows(X, P, cm, group, iters=40, tol=1e-12):
     for _ in range(iters):
         act = alive & (nrm > tol) & (stall < 3) & (np.abs(X[:, 0]) < 25)
         # a point with no active row ends its loop
-        has_act = np.bincount(group, weights=act, minlength=group.max() + 1) > 0
-        alive &= has_act[group]
+        alive &= (np.bincount(group[act], minlength=npts) > 0)[group]
         rows = np.nonzero(act)[0]
         if not len(rows):
             break
         m = len(rows)
-        Xa = X[rows]
+        ga = group[rows]
+        Kr = K.take(ga)
+        Xa, Gb = X[rows], G[rows]
         h = 1e-7 * np.maximum(1.0, np.abs(Xa))
-        Xs = np.concatenate([Xa] + [Xa + h[:, j, None] * eye[j] for j in range(3)])
-        Gs = G_of(Xs, rows, 4)
-        J = ((Gs[m:].reshape(3, m, 3) - Gs[:m]) / h.T[:, :, None]).transpose(1, 2, 0)
+        J = np.stack([(Gj - Gb) / h[:, j, None] for j, Gj in
+                      enumerate(_differences(Xa, [t[rows] for t in T], Kr, h))], axis=-1)
         J += 1e-13 * eye
-        b = Gs[:m, :, None]
+        b = Gb[:, :, None]
         try:
             dX = -np.linalg.solve(J, b)[..., 0]
         except np.linalg.LinAlgError:
             dX = np.empty((m, 3))
-            ga = group[rows]
             for g in np.unique(ga):
                 sel = ga == g
                 try:
                     dX[sel] = -np.linalg.solve(J[sel], b[sel])[..., 0]
                 except np.linalg.LinAlgError:
                     dX[sel] = -(np.linalg.pinv(J[sel]) @ b[sel])[..., 0]
-        dX = np.nan_to_num(dX)
+        # nan_to_num then the clip of _newton (an infinity clips to the same bound)
+        dX[np.isnan(dX)] = 0.0
         dX[:, :2] = np.clip(dX[:, :2], -1.0, 1.0)
         dX[:, 2] = np.clip(dX[:, 2], -0.5, 0.5)
-        Xc = (Xa[None] + lam * dX[None]).reshape(4 * m, 3)
-        Gc = G_of(Xc, rows, 4).reshape(4, m, 3)
+        Xc = Xa[None] + _LAM[:, :, None] * dX[None]
+        Gc, Tc = _at(np.exp(Xc[..., 0]), Xc[..., 1], Xc[..., 2], Kr)
         nc = np.linalg.norm(Gc, axis=2)
         best = np.argmin(nc, axis=0)
         idx = np.arange(m)
         nb = nc[best, idx]
         upd = nb < nrm[rows]
         stall[rows] += ~(nb < 0.7 * nrm[rows])
-        X[rows[upd]] = Xc.reshape(4, m, 3)[best, idx][upd]
-        nrm[rows[upd]] = nb[upd]
+        ru, fi = rows[upd], (best * m + idx)[upd]   # flat index into the (4, m) candidates
+        X[ru] = Xc.reshape(4 * m, 3)[fi]
+        G[ru] = Gc.reshape(4 * m, 3)[fi]
+        for t, tc in zip(T, Tc):
+            t[ru] = tc.reshape(-1)[fi]
+        nrm[ru] = nb[upd]
         # a point none of whose rows improved ends its loop (`_newton`'s second break)
-        improved = np.bincount(group[rows], weights=upd, minlength=group.max() + 1) > 0
-        alive &= improved[group] | ~np.isin(group, group[rows])
+        improved = np.bincount(ga[upd], minlength=npts) > 0
+        seen = np.bincount(ga, minlength=npts) > 0
+        alive &= (improved | ~seen)[group]
     return X, nrm
 
 
-def _jacobians(a, th, V, plist, cm, h=1e-6):
-    """`jacobian` at many (a, theta, V), each with its own parameters, in one pass."""
-    x = np.column_stack([a, th, V]).astype(float)
-    n = len(x)
-    P = np.array([[p.eps, p.beta, p.Omega, p.k, *p.phi] for p in plist]).reshape(n, 7)
-    J = np.empty((n, 3, 3))
+def _fbar(a, th, V, K):
+    """fbar (f_a, f_theta, f_V) at (a, theta, V) rows, (n, 3)."""
+    G = _at(a, th, V, K)[0]
+    return np.stack([G[:, 0], G[:, 1] / a, G[:, 2]], axis=-1)
+
+
+def _jacobians(x, K, h=1e-6):
+    """averaging.jacobian at the rows x = (a, theta, V) (n, 3), in one pass."""
+    J = np.empty((len(x), 3, 3))
     for j in range(3):
-        d = np.zeros((n, 3))
-        d[:, j] = h * np.maximum(1.0, np.abs(x[:, j]))
-        xp, xm = x + d, x - d
-        args = [P[:, q] for q in range(4)]
-        phi = (P[:, 4], P[:, 5], P[:, 6])
-        fp = _core(xp[:, 0], xp[:, 1], xp[:, 2], *args, phi, cm)
-        fm = _core(xm[:, 0], xm[:, 1], xm[:, 2], *args, phi, cm)
-        fp = np.stack([fp[0], fp[1] / xp[:, 0], fp[2]], axis=-1)
-        fm = np.stack([fm[0], fm[1] / xm[:, 0], fm[2]], axis=-1)
-        J[:, :, j] = (fp - fm) / (2 * d[:, j, None])
+        d = h * np.maximum(1.0, np.abs(x[:, j]))
+        xp, xm = x.copy(), x.copy()
+        xp[:, j] += d
+        xm[:, j] -= d
+        J[:, :, j] = (_fbar(*xp.T, K) - _fbar(*xm.T, K)) / (2 * d)[:, None]
     return J
+
+
+def _points(eps, beta, Omega, k, phi):
+    """Broadcast the inputs to P points; phi (P, 3) or one (3,) for all."""
+    phi = np.asarray(phi, float)
+    if phi.ndim not in (1, 2) or phi.shape[-1] != 3:
+        raise ParameterError(f"phi must be 3 phases per point, shape (3,) or (P, 3), got shape {phi.shape}: "
+                             "the averaging of Sect. 3 is for the three-module chain")
+    phi = np.atleast_2d(phi)
+    try:
+        cols = np.broadcast_arrays(*(np.asarray(q, float) for q in (eps, beta, Omega, k)), phi[:, 0])
+    except ValueError:
+        raise ParameterError("eps, beta, Omega, k must be scalars or have one value per point (as many as "
+                             f"rows of phi, {len(phi)})") from None
+    if cols[0].ndim > 1:
+        raise ParameterError(f"eps, beta, Omega, k must be scalars or 1-D, got shape {cols[0].shape}")
+    n = cols[0].size
+    return [c.ravel() for c in cols[:4]], np.broadcast_to(phi, (n, 3))
 
 
 def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -> list:
@@ -163,55 +250,41 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
 
     This is what makes a line or a map of averaging predictions cheap: the Newton rows
     of all points advance together, and the stability Jacobians are batched."""
-    phi = np.atleast_2d(np.asarray(phi, float))
-    e, b, O, kk, _ = np.broadcast_arrays(*(np.asarray(x, float) for x in (eps, beta, Omega, k)),
-                                         phi[:, 0])
+    (e, b, O, kk), phi = _points(eps, beta, Omega, k, phi)
     n = e.size
-    phi = np.broadcast_to(phi, (n, 3))
     cm = bool(cm_oscillation)
-    plist = [Dimensionless(eps=float(e.flat[i]), beta=float(b.flat[i]), Omega=float(O.flat[i]), k=float(kk.flat[i]),
+    plist = [Dimensionless(eps=float(e[i]), beta=float(b[i]), Omega=float(O[i]), k=float(kk[i]),
                            phi=tuple(float(x) for x in phi[i])) for i in range(n)]
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
-    X = {i: np.zeros((0, 3)) for i in range(n)}
-    nrm = {i: np.zeros(0) for i in range(n)}
+    P = np.array([[p.eps, p.beta, p.Omega, p.k, *p.phi] for p in plist]).reshape(n, 7)
+    filtered = {i: np.zeros((0, 3)) for i in ok}
+    eig = {}
     if ok:
         starts = [_starts(plist[i], vals[i]["y10_max"], **(grid or _GRID)) for i in ok]
         group = np.repeat(np.arange(len(ok)), [len(s) for s in starts])
-        Xall, nall = _newton_rows(np.vstack(starts), _P([plist[i] for i in ok], len(starts[0])),
-                                  bool(cm_oscillation), group)
-        for g, i in enumerate(ok):
-            X[i], nrm[i] = Xall[group == g], nall[group == g]
-    # the filter of _finish and the stability Jacobians of all candidate roots at once
-    cand, filtered = [], {}
-    conv = [(i, X[i][nrm[i] < 1e-9]) for i in ok]
-    rows = np.vstack([c for _, c in conv]) if conv else np.zeros((0, 3))
-    if len(rows):
-        owner = np.concatenate([[i] * len(c) for i, c in conv]).astype(int)
-        Pm = np.array([[plist[i].eps, plist[i].beta, plist[i].Omega, plist[i].k, *plist[i].phi]
-                       for i in owner])
-        a_ = np.exp(rows[:, 0])
-        f = _core(a_, rows[:, 1], rows[:, 2], Pm[:, 0], Pm[:, 1], Pm[:, 2], Pm[:, 3],
-                  (Pm[:, 4], Pm[:, 5], Pm[:, 6]), bool(cm_oscillation))
-        f = np.stack(np.broadcast_arrays(f[0], f[1] / a_, f[2]), axis=-1)
+        X, nrm = _newton_rows(np.vstack(starts), _Consts(*(P[ok, j] for j in range(7)), cm), group)
+        # the filter of _finish (fbar with the parameters as floats), then the stability
+        # Jacobians of all its roots, for all points at once
+        Ks = _Consts(*(P[ok, j] for j in range(7)), cm, scalar_pow=True)
+        rows = np.nonzero(nrm < 1e-9)[0]
+        c = X[rows]
+        f = _fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], Ks.take(group[rows]))
         keep = np.abs(f).max(axis=-1) <= 1e-7
-    for i, c in conv:
-        sel = keep[owner == i] if len(rows) else np.zeros(0, bool)
-        filtered[i] = c[sel]
-        for x in filtered[i]:
-            cand.append((i, float(np.exp(x[0])), float(x[1] % (2 * np.pi)), float(x[2])))
-    eig = {}
-    if cand:
-        Js = _jacobians([c[1] for c in cand], [c[2] for c in cand], [c[3] for c in cand],
-                        [plist[c[0]] for c in cand], cm)
-        for c, ev in zip(cand, np.linalg.eigvals(Js)):
-            eig[c] = ev
+        rows, c = rows[keep], c[keep]
+        bounds = np.searchsorted(group[rows], np.arange(len(ok) + 1))
+        for g, i in enumerate(ok):
+            filtered[i] = c[bounds[g]:bounds[g + 1]]
+        if len(rows):
+            x = np.column_stack([np.exp(c[:, 0]), c[:, 1] % (2 * np.pi), c[:, 2]])
+            ev = np.linalg.eigvals(_jacobians(x, Ks.take(group[rows])))
+            eig = dict(zip(zip([ok[g] for g in group[rows]], *x.T.tolist()), ev))
     out = []
     for i, p in enumerate(plist):
-        if i not in ok:
+        if i not in filtered:
             out.append(_finish(p, np.zeros((0, 3)), np.zeros(0), vals[i], cm))
             continue
-        out.append(_finish(p, X[i], nrm[i], vals[i], cm, filtered=filtered[i],
-                           eigenvalues=lambda a, th, V, i=i, p=p: eig.get((i, a, th, V))
-                           if (i, a, th, V) in eig else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))))
+        out.append(_finish(p, None, None, vals[i], cm, filtered=filtered[i],
+                           eigenvalues=lambda a, th, V, i=i, p=p: eig[(i, a, th, V)] if (i, a, th, V) in eig
+                           else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))))
     return out
