@@ -18,10 +18,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..parameters import Dimensionless, ParameterError
-from .averaging import _GRID, SQ2, A_DIVERGE, _finish, _starts, jacobian, validity
+from .averaging import _GRID, SQ2, A_DIVERGE, _finish, jacobian, validity
 
 _LAM = np.array([1.0, 0.5, 0.2, 0.05])[:, None]   # the damping steps of averaging._newton
 _S3 = 3 * SQ2
+_EYE = np.eye(3)
+_CHUNK = 100000   # rows per pass: (4, 2048) candidate arrays stay in cache
 
 
 class _Consts:
@@ -102,12 +104,16 @@ def _r1(V, K):
 
 
 def _residual(V, C0, S0, C2, S2, rho0, rho2, r1, ct, st, Ta, Tc, asig, K):
-    """(f_a, a f_theta, f_V) of _core from the terms above, stacked on the last axis."""
+    """(f_a, a f_theta, f_V) of _core from the terms above (kept apart: stacking them on a
+    last axis of 3 costs more than computing them)."""
     r0, c0, s0 = _mod(V, C0, S0, rho0, ct, st, K)
     r2, c2m, s2m = _mod(V, C2, S2, rho2, ct, st, K)
-    fa = (2 * (c0 - c2m) + Ta) / K.den
-    afth = (-2 * (s0 - s2m) - Tc - asig) / K.den
-    return np.stack([fa, afth, -(r0 + r1 + r2) / 3.0], axis=-1)
+    return (2 * (c0 - c2m) + Ta) / K.den, (-2 * (s0 - s2m) - Tc - asig) / K.den, -(r0 + r1 + r2) / 3.0
+
+
+def _norm(G):
+    """np.linalg.norm(stack(G), axis=-1), which sums in this order."""
+    return np.sqrt((G[0] * G[0] + G[1] * G[1]) + G[2] * G[2])
 
 
 def _at(a, th, V, K):
@@ -140,23 +146,76 @@ def _differences(Xa, T, K, h):
     return G0, G1, G2
 
 
+def _step(rows, X, G, T, nrm, stall, K, group):
+    """One iteration of averaging._newton on the active rows (whole points), in place."""
+    m = len(rows)
+    ga = group[rows]
+    Kr = K.take(ga)
+    Xa, Gb = X[rows], [g[rows] for g in G]
+    h = 1e-7 * np.maximum(1.0, np.abs(Xa))
+    J = np.empty((m, 3, 3))
+    for j, Gj in enumerate(_differences(Xa, [t[rows] for t in T], Kr, h)):
+        for i in range(3):
+            J[:, i, j] = (Gj[i] - Gb[i]) / h[:, j]
+    J += 1e-13 * _EYE
+    b = np.empty((m, 3, 1))
+    for i in range(3):
+        b[:, i, 0] = Gb[i]
+    try:
+        dX = -np.linalg.solve(J, b)[..., 0]
+    except np.linalg.LinAlgError:
+        dX = np.empty((m, 3))
+        for g in np.unique(ga):
+            sel = ga == g
+            try:
+                dX[sel] = -np.linalg.solve(J[sel], b[sel])[..., 0]
+            except np.linalg.LinAlgError:
+                dX[sel] = -(np.linalg.pinv(J[sel]) @ b[sel])[..., 0]
+    # nan_to_num then the clip of _newton (an infinity clips to the same bound)
+    dX[np.isnan(dX)] = 0.0
+    dX[:, :2] = np.clip(dX[:, :2], -1.0, 1.0)
+    dX[:, 2] = np.clip(dX[:, 2], -0.5, 0.5)
+    Xc = Xa[None] + _LAM[:, :, None] * dX[None]
+    Gc, Tc = _at(np.exp(Xc[..., 0]), Xc[..., 1], Xc[..., 2], Kr)
+    nc = _norm(Gc)
+    best = np.argmin(nc, axis=0)
+    idx = np.arange(m)
+    nb = nc[best, idx]
+    upd = nb < nrm[rows]
+    stall[rows] += ~(nb < 0.7 * nrm[rows])
+    ru, fi = rows[upd], (best * m + idx)[upd]   # flat index into the (4, m) candidates
+    X[ru] = Xc.reshape(4 * m, 3)[fi]
+    for g, gc in zip(G, Gc):
+        g[ru] = gc.reshape(-1)[fi]
+    for t, tc in zip(T, Tc):
+        t[ru] = tc.reshape(-1)[fi]
+    nrm[ru] = nb[upd]
+    return ga[upd]
+
+
+def _chunks(ga, size):
+    """Split positions 0..len(ga) into runs of about `size` that do not cut a point."""
+    first = np.flatnonzero(np.r_[True, ga[1:] != ga[:-1]])
+    cut = first[np.minimum(np.searchsorted(first, np.arange(size, len(ga), size)), len(first) - 1)]
+    return np.unique(np.r_[0, cut, len(ga)])
+
+
 def _newton_rows(X, K, group, iters=40, tol=1e-12):
     """averaging._newton for the rows of several points at once (group: the point of each
-    row, K: the constants per point), with its results row by row.
+    row, sorted; K: the constants per point), with its results row by row.
 
     Only active rows are computed (an inactive row is never updated in _newton either); a
     point whose rows all stop idles (once no row of a point improves, none will: the
     iteration is deterministic in X); the pinv fallback for a singular Jacobian applies per
-    point, as _newton applies it to its one point."""
+    point, as _newton applies it to its one point. The rows go in chunks of whole points
+    (arrays that stay in cache)."""
     X = X.copy()
     M = len(X)
     npts = group.max() + 1
     G, T = _at(np.exp(X[:, 0]), X[:, 1], X[:, 2], K.take(group))
-    T = [t.copy() for t in T]
-    nrm = np.linalg.norm(G, axis=1)
+    nrm = _norm(G)
     stall = np.zeros(M, int)
     alive = np.ones(M, bool)           # rows of points whose `_newton` loop has not ended
-    eye = np.eye(3)
     for _ in range(iters):
         act = alive & (nrm > tol) & (stall < 3) & (np.abs(X[:, 0]) < 25)
         # a point with no active row ends its loop
@@ -164,45 +223,12 @@ def _newton_rows(X, K, group, iters=40, tol=1e-12):
         rows = np.nonzero(act)[0]
         if not len(rows):
             break
-        m = len(rows)
         ga = group[rows]
-        Kr = K.take(ga)
-        Xa, Gb = X[rows], G[rows]
-        h = 1e-7 * np.maximum(1.0, np.abs(Xa))
-        J = np.stack([(Gj - Gb) / h[:, j, None] for j, Gj in
-                      enumerate(_differences(Xa, [t[rows] for t in T], Kr, h))], axis=-1)
-        J += 1e-13 * eye
-        b = Gb[:, :, None]
-        try:
-            dX = -np.linalg.solve(J, b)[..., 0]
-        except np.linalg.LinAlgError:
-            dX = np.empty((m, 3))
-            for g in np.unique(ga):
-                sel = ga == g
-                try:
-                    dX[sel] = -np.linalg.solve(J[sel], b[sel])[..., 0]
-                except np.linalg.LinAlgError:
-                    dX[sel] = -(np.linalg.pinv(J[sel]) @ b[sel])[..., 0]
-        # nan_to_num then the clip of _newton (an infinity clips to the same bound)
-        dX[np.isnan(dX)] = 0.0
-        dX[:, :2] = np.clip(dX[:, :2], -1.0, 1.0)
-        dX[:, 2] = np.clip(dX[:, 2], -0.5, 0.5)
-        Xc = Xa[None] + _LAM[:, :, None] * dX[None]
-        Gc, Tc = _at(np.exp(Xc[..., 0]), Xc[..., 1], Xc[..., 2], Kr)
-        nc = np.linalg.norm(Gc, axis=2)
-        best = np.argmin(nc, axis=0)
-        idx = np.arange(m)
-        nb = nc[best, idx]
-        upd = nb < nrm[rows]
-        stall[rows] += ~(nb < 0.7 * nrm[rows])
-        ru, fi = rows[upd], (best * m + idx)[upd]   # flat index into the (4, m) candidates
-        X[ru] = Xc.reshape(4 * m, 3)[fi]
-        G[ru] = Gc.reshape(4 * m, 3)[fi]
-        for t, tc in zip(T, Tc):
-            t[ru] = tc.reshape(-1)[fi]
-        nrm[ru] = nb[upd]
+        cuts = _chunks(ga, _CHUNK)
+        improved = np.zeros(npts, bool)
+        for lo, hi in zip(cuts[:-1], cuts[1:]):
+            improved[_step(rows[lo:hi], X, G, T, nrm, stall, K, group)] = True
         # a point none of whose rows improved ends its loop (`_newton`'s second break)
-        improved = np.bincount(ga[upd], minlength=npts) > 0
         seen = np.bincount(ga, minlength=npts) > 0
         alive &= (improved | ~seen)[group]
     return X, nrm
@@ -211,7 +237,7 @@ def _newton_rows(X, K, group, iters=40, tol=1e-12):
 def _fbar(a, th, V, K):
     """fbar (f_a, f_theta, f_V) at (a, theta, V) rows, (n, 3)."""
     G = _at(a, th, V, K)[0]
-    return np.stack([G[:, 0], G[:, 1] / a, G[:, 2]], axis=-1)
+    return np.stack([G[0], G[1] / a, G[2]], axis=-1)
 
 
 def _jacobians(x, K, h=1e-6):
@@ -244,12 +270,45 @@ def _points(eps, beta, Omega, k, phi):
     return [c.ravel() for c in cols[:4]], np.broadcast_to(phi, (n, 3))
 
 
+def _all_starts(y10, Omega, n_theta, a_fac, q_fac):
+    """averaging._starts of every point (y10, Omega: arrays over the points), stacked."""
+    a_ref = np.minimum(np.maximum(y10, 0.05), A_DIVERGE)
+    th, af, q = (g.ravel() for g in np.meshgrid(np.arange(n_theta) * 2 * np.pi / n_theta, a_fac, q_fac,
+                                                 indexing="ij"))
+    a = a_ref[:, None] * af
+    X = np.stack([np.log(a), np.broadcast_to(th, a.shape), q * a * Omega[:, None] / SQ2], axis=-1)
+    return X.reshape(-1, 3), len(th)
+
+
+def _first_distinct(x, group):
+    """The rows of x = (a, theta mod 2 pi, V) that _finish keeps: in order, a row is kept
+    unless it matches one kept before it of its point (same tolerances as _finish);
+    group sorted. Rounds: each keeps the first row of every point matched by no kept row."""
+    covered = np.zeros(len(x), bool)
+    kept = np.zeros(len(x), bool)
+    a, th, V = x.T
+    while True:
+        free = np.flatnonzero(~covered)
+        if not len(free):
+            return kept
+        g, first = np.unique(group[free], return_index=True)
+        new = free[first]
+        kept[new] = True
+        rows = np.flatnonzero(np.isin(group, g) & ~covered)
+        s = new[np.searchsorted(g, group[rows])]    # the new kept row of each row's point
+        covered[rows] |= ((np.abs(a[rows] - a[s]) < 1e-6 * (1 + a[rows])) & (np.abs(V[rows] - V[s]) < 1e-6)
+                          & (np.abs((th[rows] - th[s] + np.pi) % (2 * np.pi) - np.pi) < 1e-6))
+
+
 def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -> list:
     """`solve` at many points in one vectorised pass: the same AveragingResult for each
-    point as `solve(eps[i], beta[i], Omega[i], k[i], phi[i])` (scalars broadcast; phi (P, 3)).
+    point as `solve(eps[i], beta[i], Omega[i], k[i], phi[i])`, bit for bit (scalars
+    broadcast; phi (P, 3) or (3,)).
 
     This is what makes a line or a map of averaging predictions cheap: the Newton rows
-    of all points advance together, and the stability Jacobians are batched."""
+    of all points advance together, and the filter, deduplication and stability
+    Jacobians of _finish are batched; _finish then builds each result from its few
+    distinct roots."""
     (e, b, O, kk), phi = _points(eps, beta, Omega, k, phi)
     n = e.size
     cm = bool(cm_oscillation)
@@ -258,33 +317,35 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
     P = np.array([[p.eps, p.beta, p.Omega, p.k, *p.phi] for p in plist]).reshape(n, 7)
-    filtered = {i: np.zeros((0, 3)) for i in ok}
+    roots = {i: np.zeros((0, 3)) for i in ok}
     eig = {}
     if ok:
-        starts = [_starts(plist[i], vals[i]["y10_max"], **(grid or _GRID)) for i in ok]
-        group = np.repeat(np.arange(len(ok)), [len(s) for s in starts])
-        X, nrm = _newton_rows(np.vstack(starts), _Consts(*(P[ok, j] for j in range(7)), cm), group)
-        # the filter of _finish (fbar with the parameters as floats), then the stability
-        # Jacobians of all its roots, for all points at once
+        X0, ns = _all_starts(np.array([vals[i]["y10_max"] for i in ok]), P[ok, 2], **(grid or _GRID))
+        group = np.repeat(np.arange(len(ok)), ns)
+        X, nrm = _newton_rows(X0, _Consts(*(P[ok, j] for j in range(7)), cm), group)
+        # the filter of _finish (fbar with the parameters as floats, as _finish has them)
         Ks = _Consts(*(P[ok, j] for j in range(7)), cm, scalar_pow=True)
         rows = np.nonzero(nrm < 1e-9)[0]
         c = X[rows]
         f = _fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], Ks.take(group[rows]))
         keep = np.abs(f).max(axis=-1) <= 1e-7
         rows, c = rows[keep], c[keep]
+        x = np.column_stack([np.exp(c[:, 0]), c[:, 1] % (2 * np.pi), c[:, 2]])
+        # its deduplication, and the stability Jacobians of the distinct roots
+        d = _first_distinct(x, group[rows])
+        rows, c, x = rows[d], c[d], x[d]
         bounds = np.searchsorted(group[rows], np.arange(len(ok) + 1))
         for g, i in enumerate(ok):
-            filtered[i] = c[bounds[g]:bounds[g + 1]]
+            roots[i] = c[bounds[g]:bounds[g + 1]]
         if len(rows):
-            x = np.column_stack([np.exp(c[:, 0]), c[:, 1] % (2 * np.pi), c[:, 2]])
             ev = np.linalg.eigvals(_jacobians(x, Ks.take(group[rows])))
             eig = dict(zip(zip([ok[g] for g in group[rows]], *x.T.tolist()), ev))
     out = []
     for i, p in enumerate(plist):
-        if i not in filtered:
+        if i not in roots:
             out.append(_finish(p, np.zeros((0, 3)), np.zeros(0), vals[i], cm))
             continue
-        out.append(_finish(p, None, None, vals[i], cm, filtered=filtered[i],
+        out.append(_finish(p, None, None, vals[i], cm, filtered=roots[i],
                            eigenvalues=lambda a, th, V, i=i, p=p: eig[(i, a, th, V)] if (i, a, th, V) in eig
                            else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))))
     return out
