@@ -5,6 +5,7 @@ import pytest
 
 from vibrodrive.parameters import PAPER, ParameterError
 from vibrodrive.theory.averaging import _finish, solve, validity
+from vibrodrive.theory import averaging_batch
 from vibrodrive.theory.averaging_batch import _first_distinct, solve_points
 
 
@@ -24,9 +25,12 @@ def test_solve_points_equals_solve_on_the_lines_of_figs_2_and_5(k, n):
     assert sum(len(r.stable_solutions()) for r in batch) >= n - 2
 
 
-def test_solve_points_equals_solve_on_a_map_with_unstable_and_missing_solutions():
+def test_solve_points_equals_solve_on_a_map_with_unstable_and_missing_solutions(monkeypatch):
     # phi10 x phi30 at Omega = 1.6, k = 0.1: stable, unstable and no solutions, modules
-    # forward and alternating; Omega = 1 (resonance) on the last row: diverged
+    # forward and alternating; Omega = 1 (resonance) on the last row: diverged. Small
+    # blocks of points and chunks of rows, so that both split the map.
+    monkeypatch.setattr(averaging_batch, "_BLOCK", 7)
+    monkeypatch.setattr(averaging_batch, "_CHUNK", 300)
     g = np.linspace(0, 2 * np.pi, 6)
     A, B = np.meshgrid(g, g, indexing="ij")
     phi = np.column_stack([A.ravel(), np.ones(A.size), B.ravel()])

@@ -23,7 +23,8 @@ from .averaging import _GRID, SQ2, A_DIVERGE, _finish, jacobian, validity
 _LAM = np.array([1.0, 0.5, 0.2, 0.05])[:, None]   # the damping steps of averaging._newton
 _S3 = 3 * SQ2
 _EYE = np.eye(3)
-_CHUNK = 100000   # rows per pass: (4, 2048) candidate arrays stay in cache
+_CHUNK = 2048   # rows per pass: (4, 2048) candidate arrays stay in cache
+_BLOCK = 128    # points per Newton run
 
 
 class _Consts:
@@ -116,9 +117,21 @@ def _norm(G):
     return np.sqrt((G[0] * G[0] + G[1] * G[1]) + G[2] * G[2])
 
 
+def _eval(a, ct, st, Ta, Tc, V, K, rho=None):
+    """Residual (f_a, a f_theta, f_V) from a, V and the theta terms of _trig; rho: the
+    last rows of rho_1 and rho_3 when they are known (the V difference)."""
+    C0, S0, C2, S2 = _coef(a, ct, st, K)
+    if rho is None:
+        rho0, rho2 = _rho(C0, S0), _rho(C2, S2)
+    else:   # hypot is the costliest step: only the rows that are not known
+        n = len(C0) - len(rho[0])
+        rho0, rho2 = (np.concatenate([_rho(C[:n], S[:n]), r]) for C, S, r in ((C0, S0, rho[0]), (C2, S2, rho[1])))
+    return _residual(V, C0, S0, C2, S2, rho0, rho2, _r1(V, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
+
+
 def _at(a, th, V, K):
-    """Residual (f_a, a f_theta, f_V) at (a, theta, V) and the terms kept for the
-    differences: a, cos theta, sin theta, the two bo2 terms, rho_1, rho_3."""
+    """Residual at (a, theta, V) and the terms kept for the differences: a, the theta
+    terms of _trig, rho_1 and rho_3."""
     ct, st, Ta, Tc = _trig(th, K)
     C0, S0, C2, S2 = _coef(a, ct, st, K)
     rho0, rho2 = _rho(C0, S0), _rho(C2, S2)
@@ -127,36 +140,33 @@ def _at(a, th, V, K):
 
 
 def _differences(Xa, T, K, h):
-    """The three forward-difference residuals of averaging._newton (X + h_j e_j), each
-    from the kept terms T of X, recomputing only what coordinate j changes. Adding
-    h_j * 0 to the other coordinates leaves them unchanged (none is -0.0: starts and
-    steps are sums with a positive-zero or nonzero term), so this is exact."""
+    """The three forward-difference residuals of averaging._newton (X + h_j e_j), as one
+    (3, m) evaluation from the kept terms T of X: log a perturbed needs a new a and rho,
+    theta perturbed new theta terms and rho, V perturbed neither. Adding h_j * 0 to the
+    other coordinates leaves them unchanged (none is -0.0: starts and steps are sums with
+    a positive-zero or nonzero term), so this is exact."""
     a, ct, st, Ta, Tc, rho0, rho2 = T
     V = Xa[:, 2]
-    r1 = _r1(V, K)
-    asig = SQ2 * a * K.sig
-    a0 = np.exp(Xa[:, 0] + h[:, 0])
-    C = _coef(a0, ct, st, K)
-    G0 = _residual(V, *C, _rho(C[0], C[1]), _rho(C[2], C[3]), r1, ct, st, Ta, Tc, SQ2 * a0 * K.sig, K)
-    ct1, st1, Ta1, Tc1 = _trig(Xa[:, 1] + h[:, 1], K)
-    C = _coef(a, ct1, st1, K)
-    G1 = _residual(V, *C, _rho(C[0], C[1]), _rho(C[2], C[3]), r1, ct1, st1, Ta1, Tc1, asig, K)
-    V2 = V + h[:, 2]
-    G2 = _residual(V2, *_coef(a, ct, st, K), rho0, rho2, _r1(V2, K), ct, st, Ta, Tc, asig, K)
-    return G0, G1, G2
+    t1 = _trig(Xa[:, 1] + h[:, 1], K)
+    return _eval(np.stack([np.exp(Xa[:, 0] + h[:, 0]), a, a]),
+                 *(np.stack([q, q1, q]) for q, q1 in zip((ct, st, Ta, Tc), t1)),
+                 np.stack([V, V, V + h[:, 2]]), K, rho=(rho0[None], rho2[None]))
 
 
-def _step(rows, X, G, T, nrm, stall, K, group):
-    """One iteration of averaging._newton on the active rows (whole points), in place."""
+def _step(rows, X, G, T, nrm, stall, Krows, group):
+    """One iteration of averaging._newton on the active rows (whole points), in place.
+    Krows: the constants of every row."""
     m = len(rows)
-    ga = group[rows]
-    Kr = K.take(ga)
-    Xa, Gb = X[rows], [g[rows] for g in G]
+    # all rows active (the costly first iterations): slices, not copies
+    sel = slice(rows[0], rows[-1] + 1) if rows[-1] - rows[0] + 1 == m else rows
+    ga = group[sel]
+    Kr = Krows.take(sel)
+    Xa, Gb = X[sel], [g[sel] for g in G]
     h = 1e-7 * np.maximum(1.0, np.abs(Xa))
     J = np.empty((m, 3, 3))
-    for j, Gj in enumerate(_differences(Xa, [t[rows] for t in T], Kr, h)):
-        for i in range(3):
-            J[:, i, j] = (Gj[i] - Gb[i]) / h[:, j]
+    Gd = _differences(Xa, [t[sel] for t in T], Kr, h)   # component i, perturbation j
+    for i in range(3):
+        J[:, i, :] = ((Gd[i] - Gb[i]) / h.T).T
     J += 1e-13 * _EYE
     b = np.empty((m, 3, 1))
     for i in range(3):
@@ -181,8 +191,8 @@ def _step(rows, X, G, T, nrm, stall, K, group):
     best = np.argmin(nc, axis=0)
     idx = np.arange(m)
     nb = nc[best, idx]
-    upd = nb < nrm[rows]
-    stall[rows] += ~(nb < 0.7 * nrm[rows])
+    upd = nb < nrm[sel]
+    stall[sel] += ~(nb < 0.7 * nrm[sel])
     ru, fi = rows[upd], (best * m + idx)[upd]   # flat index into the (4, m) candidates
     X[ru] = Xc.reshape(4 * m, 3)[fi]
     for g, gc in zip(G, Gc):
@@ -212,7 +222,8 @@ def _newton_rows(X, K, group, iters=40, tol=1e-12):
     X = X.copy()
     M = len(X)
     npts = group.max() + 1
-    G, T = _at(np.exp(X[:, 0]), X[:, 1], X[:, 2], K.take(group))
+    Krows = K.take(group)
+    G, T = _at(np.exp(X[:, 0]), X[:, 1], X[:, 2], Krows)
     nrm = _norm(G)
     stall = np.zeros(M, int)
     alive = np.ones(M, bool)           # rows of points whose `_newton` loop has not ended
@@ -227,7 +238,7 @@ def _newton_rows(X, K, group, iters=40, tol=1e-12):
         cuts = _chunks(ga, _CHUNK)
         improved = np.zeros(npts, bool)
         for lo, hi in zip(cuts[:-1], cuts[1:]):
-            improved[_step(rows[lo:hi], X, G, T, nrm, stall, K, group)] = True
+            improved[_step(rows[lo:hi], X, G, T, nrm, stall, Krows, group)] = True
         # a point none of whose rows improved ends its loop (`_newton`'s second break)
         seen = np.bincount(ga, minlength=npts) > 0
         alive &= (improved | ~seen)[group]
@@ -322,7 +333,12 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
     if ok:
         X0, ns = _all_starts(np.array([vals[i]["y10_max"] for i in ok]), P[ok, 2], **(grid or _GRID))
         group = np.repeat(np.arange(len(ok)), ns)
-        X, nrm = _newton_rows(X0, _Consts(*(P[ok, j] for j in range(7)), cm), group)
+        K = _Consts(*(P[ok, j] for j in range(7)), cm)
+        X, nrm = np.empty_like(X0), np.empty(len(X0))
+        for lo in range(0, len(ok), _BLOCK):   # blocks of points: the state stays in cache
+            r = slice(lo * ns, min(lo + _BLOCK, len(ok)) * ns)
+            X[r], nrm[r] = _newton_rows(X0[r], K.take(slice(lo, lo + _BLOCK)), group[r] - lo)
+
         # the filter of _finish (fbar with the parameters as floats, as _finish has them)
         Ks = _Consts(*(P[ok, j] for j in range(7)), cm, scalar_pow=True)
         rows = np.nonzero(nrm < 1e-9)[0]
