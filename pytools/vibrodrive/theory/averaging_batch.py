@@ -5,12 +5,18 @@ averaging cost), with exactly the results of `averaging.solve` at each point.
 points at once, and bit for bit: every quantity is computed by the same floating-point
 expressions as averaging._core, elementwise. What makes it cheap is not recomputing:
 - the residual at the current iterate is the one computed when it was accepted;
-- of the three forward differences, each recomputes only what its perturbed coordinate
-  changes (log a: not the trigonometry of theta; theta: not exp; V: neither the module
-  velocity amplitudes rho_i nor any trigonometry), from the stored terms of the iterate;
+- the three forward differences are one evaluation that reuses the terms of the iterate
+  that the perturbed coordinate does not change (log a: the trigonometry of theta;
+  theta: exp; V: both, and the module velocity amplitudes rho_i, i.e. hypot);
 - module 2's rho_2 depends on the phases only (its velocity has no y1 part);
 - the parameter-only terms are computed once per point, not per row;
-- the convergence filter of `_finish` reuses the stored residuals.
+- the filter, deduplication and stability Jacobians of `_finish` are batched, and the
+  Jacobians computed only at the distinct roots.
+Residual components are kept as separate arrays (np.stack onto a last axis of 3 was the
+costliest single step), and the rows go in blocks of points and chunks of rows that stay
+in cache. _finish gets its parameters as floats and _newton as arrays, and Python's float
+pow and numpy's array power can differ in the last bit (Omega = 1.2082: Omega**3), so the
+constants of the filter and the Jacobians are computed with float pow (_Consts).
 tests/test_averaging_points.py checks the results against `solve` point by point.
 """
 from __future__ import annotations
@@ -75,15 +81,16 @@ class _Consts:
 
 def _trig(th, K):
     """cos, sin of theta and the bo2 terms of f_a and a f_theta (they depend on theta only)."""
-    return (np.cos(th), np.sin(th), K.bo2 * (np.sin(K.p3 - th) - np.sin(K.p1 - th)),
-            K.bo2 * (np.cos(K.p3 - th) - np.cos(K.p1 - th)))
+    d3, d1 = K.p3 - th, K.p1 - th
+    return (np.cos(th), np.sin(th), K.bo2 * (np.sin(d3) - np.sin(d1)), K.bo2 * (np.cos(d3) - np.cos(d1)))
 
 
 def _coef(a, ct, st, K):
     """C_i, S_i of modules 1 and 3 (velocity_coefficients)."""
-    c1, s1 = a * K.Om * ct, -a * K.Om * st
-    C0, C2 = -(3 * c1 + K.c2) / _S3, (3 * c1 - K.c2) / _S3
-    S0, S2 = -(3 * s1 + K.s2) / _S3, (3 * s1 - K.s2) / _S3
+    aO = a * K.Om
+    c3, s3 = 3 * (aO * ct), 3 * (-aO * st)   # 3 c1, 3 s1; (-a) Omega == -(a Omega) exactly
+    C0, C2 = -(c3 + K.c2) / _S3, (c3 - K.c2) / _S3
+    S0, S2 = -(s3 + K.s2) / _S3, (s3 - K.s2) / _S3
     if K.cm:
         return C0 - K.cmc, S0 + K.cms, C2 - K.cmc, S2 + K.cms
     return C0, S0, C2, S2
@@ -93,22 +100,22 @@ def _rho(C, S):
     return np.maximum(np.hypot(C, S), 1e-300)
 
 
-def _mod(V, C, S, rho, ct, st, K):
-    """<r>, <cos(Omega t+theta) r>, <sin(Omega t+theta) r> of one module (averages)."""
-    x = np.clip(-V / rho, -1.0, 1.0)
+def _mod(nV, C, S, rho, ct, st, K):
+    """<r>, <cos(Omega t+theta) r>, <sin(Omega t+theta) r> of one module (averages); nV = -V."""
+    x = np.clip(nV / rho, -1.0, 1.0)
     amp = K.k1pi * np.sqrt(1.0 - x * x) / rho
     return K.k1pi * np.arccos(x) - 1.0, amp * (C * ct - S * st), amp * (S * ct + C * st)
 
 
-def _r1(V, K):
-    return K.k1pi * np.arccos(np.clip(-V / K.rho1, -1.0, 1.0)) - 1.0
+def _r1(nV, K):
+    return K.k1pi * np.arccos(np.clip(nV / K.rho1, -1.0, 1.0)) - 1.0
 
 
-def _residual(V, C0, S0, C2, S2, rho0, rho2, r1, ct, st, Ta, Tc, asig, K):
+def _residual(nV, C0, S0, C2, S2, rho0, rho2, r1, ct, st, Ta, Tc, asig, K):
     """(f_a, a f_theta, f_V) of _core from the terms above (kept apart: stacking them on a
     last axis of 3 costs more than computing them)."""
-    r0, c0, s0 = _mod(V, C0, S0, rho0, ct, st, K)
-    r2, c2m, s2m = _mod(V, C2, S2, rho2, ct, st, K)
+    r0, c0, s0 = _mod(nV, C0, S0, rho0, ct, st, K)
+    r2, c2m, s2m = _mod(nV, C2, S2, rho2, ct, st, K)
     return (2 * (c0 - c2m) + Ta) / K.den, (-2 * (s0 - s2m) - Tc - asig) / K.den, -(r0 + r1 + r2) / 3.0
 
 
@@ -126,7 +133,8 @@ def _eval(a, ct, st, Ta, Tc, V, K, rho=None):
     else:   # hypot is the costliest step: only the rows that are not known
         n = len(C0) - len(rho[0])
         rho0, rho2 = (np.concatenate([_rho(C[:n], S[:n]), r]) for C, S, r in ((C0, S0, rho[0]), (C2, S2, rho[1])))
-    return _residual(V, C0, S0, C2, S2, rho0, rho2, _r1(V, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
+    nV = -V
+    return _residual(nV, C0, S0, C2, S2, rho0, rho2, _r1(nV, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
 
 
 def _at(a, th, V, K):
@@ -135,7 +143,8 @@ def _at(a, th, V, K):
     ct, st, Ta, Tc = _trig(th, K)
     C0, S0, C2, S2 = _coef(a, ct, st, K)
     rho0, rho2 = _rho(C0, S0), _rho(C2, S2)
-    G = _residual(V, C0, S0, C2, S2, rho0, rho2, _r1(V, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
+    nV = -V
+    G = _residual(nV, C0, S0, C2, S2, rho0, rho2, _r1(nV, K), ct, st, Ta, Tc, SQ2 * a * K.sig, K)
     return G, (a, ct, st, Ta, Tc, rho0, rho2)
 
 
