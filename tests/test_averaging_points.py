@@ -27,7 +27,8 @@ def test_solve_points_equals_solve_on_the_lines_of_figs_2_and_5(k, n):
 
 def test_solve_points_equals_solve_on_a_map_with_unstable_and_missing_solutions(monkeypatch):
     # phi10 x phi30 at Omega = 1.6, k = 0.1: stable, unstable and no solutions, modules
-    # forward and alternating; Omega = 1 (resonance) on the last row: diverged. Small
+    # forward and alternating; Omega = 1 (resonance) on the last row: diverged, or many
+    # roots. Small
     # blocks of points and chunks of rows, so that both split the map.
     monkeypatch.setattr(averaging_batch, "_BLOCK", 7)
     monkeypatch.setattr(averaging_batch, "_CHUNK", 300)
@@ -40,6 +41,9 @@ def test_solve_points_equals_solve_on_a_map_with_unstable_and_missing_solutions(
     kinds = {(len(r.solutions), len(r.stable_solutions()), r.diverged) for r in batch}
     assert {(1, 1, False), (1, 0, False), (0, 0, False), (0, 0, True)} <= kinds
     assert {m for r in batch for s in r.solutions for m in s.modules} == {"forward", "alternating"}
+    # Omega = 1 with phi10 = phi30 (no forcing of y1): many roots, none stable
+    assert max(len(r.solutions) for r in batch) > 1
+    assert any(r.solutions and "conditions (21) violated" in r.message for r in batch)
 
 
 def test_solve_points_mixed_parameters_divergence_and_cm_option():

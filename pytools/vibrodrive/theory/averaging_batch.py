@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..parameters import Dimensionless, ParameterError
-from .averaging import _GRID, SQ2, A_DIVERGE, _finish, jacobian, validity
+from .averaging import _GRID, SQ2, A_DIVERGE, AveragingResult, Solution, _finish, validity
 
 _LAM = np.array([1.0, 0.5, 0.2, 0.05])[:, None]   # the damping steps of averaging._newton
 _S3 = 3 * SQ2
@@ -42,7 +42,7 @@ class _Consts:
     _finish); numpy's array power (which _newton sees, its parameters being arrays) can
     differ from it in the last bit."""
 
-    NAMES = ("Om", "c2", "s2", "cmc", "cms", "rho1", "k1pi", "bo2", "sig", "p1", "p3", "den")
+    NAMES = ("Om", "c2", "s2", "cmc", "cms", "C1", "S1", "rho1", "k1pi", "bo2", "sig", "p1", "p3", "den")
 
     def __init__(self, eps, beta, Om, k, p1, p2, p3, cm, scalar_pow=False):
         if scalar_pow:
@@ -63,6 +63,7 @@ class _Consts:
             C1, S1 = C1 - self.cmc, S1 + self.cms
         else:
             self.cmc = self.cms = np.zeros_like(Om)
+        self.C1, self.S1 = C1, S1
         self.rho1 = np.maximum(np.hypot(C1, S1), 1e-300)
         self.Om = Om
         self.k1pi = (1.0 + k) / np.pi
@@ -199,7 +200,7 @@ def _step(rows, X, G, T, nrm, stall, Krows, group):
     nc = _norm(Gc)
     best = np.argmin(nc, axis=0)
     idx = np.arange(m)
-    nb = nc[best, idx]
+    nb = nc.min(axis=0)   # nc[best, idx] (norms are never -0.0)
     upd = nb < nrm[sel]
     stall[sel] += ~(nb < 0.7 * nrm[sel])
     ru, fi = rows[upd], (best * m + idx)[upd]   # flat index into the (4, m) candidates
@@ -337,8 +338,7 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
     P = np.array([[p.eps, p.beta, p.Omega, p.k, *p.phi] for p in plist]).reshape(n, 7)
-    roots = {i: np.zeros((0, 3)) for i in ok}
-    eig = {}
+    roots = {}
     if ok:
         X0, ns = _all_starts(np.array([vals[i]["y10_max"] for i in ok]), P[ok, 2], **(grid or _GRID))
         group = np.repeat(np.arange(len(ok)), ns)
@@ -347,7 +347,6 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
         for lo in range(0, len(ok), _BLOCK):   # blocks of points: the state stays in cache
             r = slice(lo * ns, min(lo + _BLOCK, len(ok)) * ns)
             X[r], nrm[r] = _newton_rows(X0[r], K.take(slice(lo, lo + _BLOCK)), group[r] - lo)
-
         # the filter of _finish (fbar with the parameters as floats, as _finish has them)
         Ks = _Consts(*(P[ok, j] for j in range(7)), cm, scalar_pow=True)
         rows = np.nonzero(nrm < 1e-9)[0]
@@ -355,22 +354,43 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
         f = _fbar(np.exp(c[:, 0]), c[:, 1], c[:, 2], Ks.take(group[rows]))
         keep = np.abs(f).max(axis=-1) <= 1e-7
         rows, c = rows[keep], c[keep]
+        # its roots (a, theta mod 2 pi, V), deduplicated; at the distinct ones the
+        # eigenvalues of the stability Jacobian and rho_i (velocity_coefficients)
         x = np.column_stack([np.exp(c[:, 0]), c[:, 1] % (2 * np.pi), c[:, 2]])
-        # its deduplication, and the stability Jacobians of the distinct roots
         d = _first_distinct(x, group[rows])
         rows, c, x = rows[d], c[d], x[d]
+        Kd = Ks.take(group[rows])
+        ev = np.linalg.eigvals(_jacobians(x, Kd)) if len(rows) else np.zeros((0, 3))
+        C0, S0, C2, S2 = _coef(x[:, 0], np.cos(x[:, 1]), np.sin(x[:, 1]), Kd)
+        rho = np.column_stack([np.hypot(C0, S0), np.hypot(Kd.C1, Kd.S1), np.hypot(C2, S2)])
         bounds = np.searchsorted(group[rows], np.arange(len(ok) + 1))
         for g, i in enumerate(ok):
-            roots[i] = c[bounds[g]:bounds[g + 1]]
-        if len(rows):
-            ev = np.linalg.eigvals(_jacobians(x, Ks.take(group[rows])))
-            eig = dict(zip(zip([ok[g] for g in group[rows]], *x.T.tolist()), ev))
+            q = slice(bounds[g], bounds[g + 1])
+            roots[i] = (c[q], x[q].tolist(), ev[q], rho[q].tolist())
     out = []
     for i, p in enumerate(plist):
-        if i not in roots:
-            out.append(_finish(p, np.zeros((0, 3)), np.zeros(0), vals[i], cm))
-            continue
-        out.append(_finish(p, None, None, vals[i], cm, filtered=roots[i],
-                           eigenvalues=lambda a, th, V, i=i, p=p: eig[(i, a, th, V)] if (i, a, th, V) in eig
-                           else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))))
+        c, sols, ev, rho = roots.get(i, (np.zeros((0, 3)), [], None, None))
+        if not sols or max(s[0] for s in sols) > A_DIVERGE:   # none, or diverged: _finish says how
+            out.append(_finish(p, None, None, vals[i], cm, filtered=c))
+        else:
+            out.append(_result(p, vals[i], cm, sols, ev, rho))
     return out
+
+
+def _result(p, val, cm, sols, ev, rho) -> AveragingResult:
+    """What _finish builds from the distinct roots sols [(a, theta, V)] (none above
+    A_DIVERGE), their eigenvalues and rho_i, by the same rules."""
+    res = AveragingResult(p, [], False, val, cm_oscillation=cm)
+    for j in sorted(range(len(sols)), key=sols.__getitem__):
+        a, th, V = sols[j]
+        e = ev[j].copy()
+        mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho[j])
+        stable = bool(e.real.max() < -1e-7 * max(1.0, np.abs(e).max()))
+        res.solutions.append(Solution(V, a, th, e, stable, tuple(rho[j]), mod))
+    res.valid = bool(val["conditions_21"])
+    ns = sum(s.stable for s in res.solutions)
+    res.message = f"{len(res.solutions)} solution(s), {ns} stable"
+    if not val["conditions_21"]:
+        bad = [c for c in ("eps_small", "beta_Omega2_O1", "y10_O1") if not val[c]]
+        res.message += "; conditions (21) violated: " + ", ".join(bad)
+    return res
