@@ -60,6 +60,23 @@ def test_solve_points_mixed_parameters_divergence_and_cm_option():
     assert batch[1].diverged and not batch[1].solutions
 
 
+def test_singular_jacobian_fallback_is_per_point(monkeypatch):
+    # a LinAlgError of the batched solve (one singular Jacobian) makes every point solve
+    # its own rows, as _newton does; here every batch of more than one point's rows fails
+    solve_3x3 = np.linalg.solve
+
+    def failing(J, b):
+        if len(J) > 72:
+            raise np.linalg.LinAlgError("singular matrix")
+        return solve_3x3(J, b)
+
+    n = 6
+    phi = np.column_stack([np.linspace(0, 2 * np.pi, n), np.zeros(n), np.full(n, 3.0)])
+    expected = [solve(PAPER.eps, PAPER.beta, PAPER.Omega, 0.25, q).to_dict() for q in phi]
+    monkeypatch.setattr(np.linalg, "solve", failing)
+    assert [r.to_dict() for r in solve_points(PAPER.eps, PAPER.beta, PAPER.Omega, 0.25, phi)] == expected
+
+
 def test_batched_deduplication_keeps_what_finish_keeps():
     # candidate roots of three points: clusters closer than _finish's 1e-6 tolerances,
     # theta on both sides of 2 pi, and a chain a, a + 1e-6, a + 2e-6 (tolerance 1.6e-6 here) where only the

@@ -186,11 +186,11 @@ def _step(rows, X, G, T, nrm, stall, Krows, group):
     except np.linalg.LinAlgError:
         dX = np.empty((m, 3))
         for g in np.unique(ga):
-            sel = ga == g
+            on = ga == g
             try:
-                dX[sel] = -np.linalg.solve(J[sel], b[sel])[..., 0]
+                dX[on] = -np.linalg.solve(J[on], b[on])[..., 0]
             except np.linalg.LinAlgError:
-                dX[sel] = -(np.linalg.pinv(J[sel]) @ b[sel])[..., 0]
+                dX[on] = -(np.linalg.pinv(J[on]) @ b[on])[..., 0]
     # nan_to_num then the clip of _newton (an infinity clips to the same bound)
     dX[np.isnan(dX)] = 0.0
     dX[:, :2] = np.clip(dX[:, :2], -1.0, 1.0)
