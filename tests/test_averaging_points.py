@@ -14,6 +14,7 @@ def same_as_solve(batch, eps, beta, Omega, k, phi, cm=False):
         pick = [np.broadcast_to(q, len(batch))[i] for q in (eps, beta, Omega, k)]
         one = solve(*pick, phi[i], cm_oscillation=cm)
         assert res.to_dict() == one.to_dict(), i     # bit for bit, eigenvalues included
+        assert [s.eigenvalues.dtype for s in res.solutions] == [s.eigenvalues.dtype for s in one.solutions]
 
 
 @pytest.mark.parametrize("k, n", [(0.25, 40), (0.75, 24)])

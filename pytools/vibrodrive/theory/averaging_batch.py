@@ -384,6 +384,8 @@ def _result(p, val, cm, sols, ev, rho) -> AveragingResult:
     for j in sorted(range(len(sols)), key=sols.__getitem__):
         a, th, V = sols[j]
         e = ev[j].copy()
+        if not e.imag.any():   # real, as np.linalg.eigvals gives them for one matrix
+            e = e.real.copy()
         mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho[j])
         stable = bool(e.real.max() < -1e-7 * max(1.0, np.abs(e).max()))
         res.solutions.append(Solution(V, a, th, e, stable, tuple(rho[j]), mod))
