@@ -8,6 +8,7 @@ repeats, and the comparisons that matter are the ratios within one run.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import sys
@@ -207,12 +208,18 @@ def bench_shooting(quick: bool) -> list[str]:
     from vibrodrive.theory.averaging_batch import solve_points
     driver()
     reps = 3 if quick else 10
-    rows = []
+    rows, ratios = [], []
     for label, p in [("optimum k = 0.25, phi = (0, 0, 3.1)", OPTIMUM),
                      ("stick-slip k = 0.75, phi = (0, 0, 3) (module 2 sticks)", Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0)))]:
-        t_set, r_set = best_of(lambda: steady_state(p), reps)
-        t_sh, r_sh = best_of(lambda: steady_by(p, method="shooting"), reps)
+        # interleaved, so that a drift of the shared machine's speed hits both alike
+        t_set, t_sh = math.inf, math.inf
+        for _ in range(reps):
+            t, r_set = best_of(lambda: steady_state(p), 1)
+            t_set = min(t_set, t)
+            t, r_sh = best_of(lambda: steady_by(p, method="shooting"), 1)
+            t_sh = min(t_sh, t)
         r_long = steady_state(p, t_settle=6000.0)
+        ratios.append(t_set / t_sh)
         rows.append(f"| {label} | {t_set * 1e3:.2f} ms | {t_sh * 1e3:.2f} ms | {t_set / t_sh:.1f} | "
                     f"{r_set.V:.9f} ({'converged' if r_set.converged else 'not converged'}) | {r_sh.V:.9f} "
                     f"({r_sh.method}) | {r_long.V:.9f} |")
@@ -234,20 +241,22 @@ def bench_shooting(quick: bool) -> list[str]:
         "steady_state(method='shooting'): Newton on the FMU's stroboscopic map (FMU tolerance 1e-8, residual "
         "<= 1e-9), exact monodromy matrix, stability checked; "
         "settling: 1500 time units from rest and 20 periods (tolerance 1e-8). Best of "
-        f"{reps} runs each.",
+        f"{reps} runs each, the two methods interleaved.",
         "",
         "| point | settling | shooting | ratio | V_s settling | V_s shooting | V_s settled 6000 |",
         "|---|---|---|---|---|---|---|",
         *rows,
         "",
-        "Target: a steady point at least ten times cheaper than settling.",
+        "Target: a steady point at least ten times cheaper than settling: "
+        f"{'met' if min(ratios) >= 10 else 'NOT met'} (smallest ratio {min(ratios):.1f}).",
         "",
         f"The Fig. 2(a) line by shooting, {n} points of phi10 (k = 0.25, phi20 = 0, phi30 = 3), each orbit "
         f"corrected from the secant prediction of its neighbours (continuation.follow): "
         f"{t_line:.3f} s ({t_line / n * 1e3:.2f} ms per point, {sum(o.converged for o in br.orbits)} of {n} converged, "
         f"{sum(o.evaluations for o in br.orbits) / n:.1f} FMU runs per point); the same line by settling, serial: "
         f"{t_line_settle:.2f} s; one solve_ivp reference point (DOP853, rtol 1e-10): {t_ref:.2f} s. "
-        f"Line by shooting / one solve_ivp point = {t_line / t_ref:.3f} (target <= 0.1).",
+        f"Line by shooting / one solve_ivp point = {t_line / t_ref:.3f} (target <= 0.1: "
+        f"{'met' if t_line / t_ref <= 0.1 else 'NOT met'}).",
         "",
         "## Averaging prediction per point (issue 9)",
         "",
@@ -257,7 +266,7 @@ def bench_shooting(quick: bool) -> list[str]:
         f"| averaging_batch.solve_points, the line in one vectorised pass (results bit-for-bit those of solve) | "
         f"{t_pts / n * 1e3:.2f} ms |",
         "",
-        "Target: under 1 ms per point.",
+        f"Target: under 1 ms per point: {'met' if t_pts / n < 1e-3 else 'NOT met'}.",
         "",
     ]
 
