@@ -1,6 +1,7 @@
 """Tests of vibrodrive.theory.averaging (SPEC §5): closed-form averages against direct quadrature
 of the exact right-hand sides (35)/(36), the paper's optimum, resonance, validity, Fig. 2a."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -454,3 +455,34 @@ def test_velocity_coefficients_without_y1():
     C, S = av.velocity_coefficients(0.0, 0.3, eps, beta, Om, phi)
     assert np.all(np.isfinite(C)) and np.all(np.isfinite(S))
     assert C == pytest.approx([-c2 / (3 * SQ2), SQ2 * c2 / 3, -c2 / (3 * SQ2)], rel=1e-12)
+
+
+# ── _finish on hand-made candidate roots (its rules, apart from any root finding) ──
+def _finish_of(rows, y10_max=1.0):
+    X = np.array([[math.log(a), th, V] for a, th, V in rows], float)
+    val = {"y10_max": y10_max, "conditions_21": True}
+    return av._finish(Dimensionless(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1)), X, np.zeros(len(X)), val, False,
+                   eigenvalues=lambda a, th, V: np.array([-1.0, -2.0, -3.0]), filtered=X)
+
+
+def test_finish_a_root_beyond_a_diverge_makes_the_point_diverged():
+    """A root with a > 100 (the averaging's small-amplitude assumption broken) flags the
+    point diverged and drops every solution, even with a small |y10|max."""
+    res = _finish_of([(0.5, 1.0, 0.1), (150.0, 1.0, 0.2)])
+    assert res.diverged and res.solutions == [] and not res.valid
+    ok = _finish_of([(0.5, 1.0, 0.1), (99.0, 1.0, 0.2)])
+    assert not ok.diverged and len(ok.solutions) == 2 and ok.valid
+
+
+def test_finish_merges_copies_of_a_root_across_theta_2pi_and_keeps_the_rest():
+    """Copies of one root at theta just above 0 and just below 2 pi are one solution; a
+    duplicate does not end the scan: distinct roots after it are kept."""
+    res = _finish_of([(0.5, 1e-8, 0.1), (0.5, 2 * math.pi - 1e-8, 0.1), (0.8, 2.0, 0.3)])
+    assert [round(s.a, 6) for s in res.solutions] == [0.5, 0.8]
+    res = _finish_of([(0.5, 1.0, 0.1), (0.5, 1.0 + 1e-9, 0.1), (0.8, 2.0, 0.3), (0.9, 3.0, 0.4)])
+    assert len(res.solutions) == 3
+
+
+def test_unique_keeps_roots_that_differ_beyond_its_rounding():
+    X = np.array([[math.log(0.5), 1.0, 0.1], [math.log(0.501), 1.0, 0.1], [math.log(0.5), 1.0, 0.1 + 1e-12]])
+    assert len(av._unique(X)) == 2
