@@ -486,3 +486,14 @@ def test_finish_merges_copies_of_a_root_across_theta_2pi_and_keeps_the_rest():
 def test_unique_keeps_roots_that_differ_beyond_its_rounding():
     X = np.array([[math.log(0.5), 1.0, 0.1], [math.log(0.501), 1.0, 0.1], [math.log(0.5), 1.0, 0.1 + 1e-12]])
     assert len(av._unique(X)) == 2
+
+
+def test_finish_lists_only_rows_that_newton_converged():
+    """A candidate counts only if its Newton residual is below 1e-9: the same root handed
+    over with a residual of 0.5 (a start that stopped early) is not listed."""
+    p = Dimensionless(**PAPER, k=0.25, phi=(0.0, 0.0, 3.1))
+    s = av.solve(p.eps, p.beta, p.Omega, p.k, p.phi).solutions[0]
+    X = np.array([[math.log(s.a), s.theta, s.V]])
+    val = av.validity(p)
+    assert len(av._finish(p, X, np.array([0.0]), val, False).solutions) == 1
+    assert av._finish(p, X, np.array([0.5]), val, False).solutions == []
