@@ -73,6 +73,18 @@ static double max_step(const Model *model, double t_end) {
  * of exp(A tau / 2^q) with ||A tau / 2^q|| <= 1/2, in Horner form over A's
  * nonzeros, to a remainder below 1e-17, then squared q times.  Exact to
  * round-off, not to the step tolerance. */
+/* C = A B for N_SENS x N_SENS matrices (C may be A or B). */
+static void sens_product(const double *A, const double *B, double *C) {
+    double T[N_SENS * N_SENS];
+    for (int r = 0; r < N_SENS; r++)
+        for (int c = 0; c < N_SENS; c++) {
+            double sum = 0.0;
+            for (int m = 0; m < N_SENS; m++) sum += A[r * N_SENS + m] * B[m * N_SENS + c];
+            T[r * N_SENS + c] = sum;
+        }
+    memcpy(C, T, sizeof T);
+}
+
 static void sens_exp(const Model *model, double tau, const double *S0, double *S1) {
     double A[N_SENS * N_SENS], E[N_SENS * N_SENS], T[N_SENS * N_SENS], x = 0.0;
     model_sensitivity_jacobian(model, A);
@@ -114,22 +126,8 @@ static void sens_exp(const Model *model, double tau, const double *S0, double *S
         }
         memcpy(E, T, sizeof E);
     }
-    for (int k = 0; k < q; k++) {
-        for (int r = 0; r < N_SENS; r++)
-            for (int c = 0; c < N_SENS; c++) {
-                double sum = 0.0;
-                for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * E[m * N_SENS + c];
-                T[r * N_SENS + c] = sum;
-            }
-        memcpy(E, T, sizeof E);
-    }
-    for (int r = 0; r < N_SENS; r++)
-        for (int c = 0; c < N_SENS; c++) {
-            double sum = 0.0;
-            for (int m = 0; m < N_SENS; m++) sum += E[r * N_SENS + m] * S0[m * N_SENS + c];
-            T[r * N_SENS + c] = sum;
-        }
-    memcpy(S1, T, sizeof T);
+    for (int k = 0; k < q; k++) sens_product(E, E, E);
+    sens_product(E, S0, S1);
 }
 
 /* S at time t of the current segment (modes unchanged since t_seg). */

@@ -103,20 +103,28 @@ class FMUDriver:
     def start(self, values: dict[str, float], start_time: float = 0.0) -> None:
         """Reset the instance, set start values by name (Reals, and Integer parameters
         such as sensitivities) and initialize."""
-        self.messages.clear()
-        if not self._fresh:
-            self._call("fmi2Reset", self._fmu.reset)
-        self._fresh = False
+        self._reset()
         unknown = [n for n in values if n not in self.vr]
         if unknown:
             raise KeyError(f"unknown FMU variable(s): {', '.join(unknown)}")
         names = [n for n in values if self.types[n] != "Integer"]
         self._call("setting start values", self._fmu.setReal, [self.vr[n] for n in names],
                    [float(values[n]) for n in names])
-        ints = [n for n in values if self.types[n] == "Integer"]   # e.g. sensitivities
+        self._set_integers({n: values[n] for n in values if self.types[n] == "Integer"})  # e.g. sensitivities
+        self._initialize(start_time)
+
+    def _reset(self) -> None:
+        self.messages.clear()
+        if not self._fresh:
+            self._call("fmi2Reset", self._fmu.reset)
+        self._fresh = False
+
+    def _set_integers(self, ints: dict) -> None:
         if ints:
             self._call("setting Integer parameters", self._fmu.setInteger, [self.vr[n] for n in ints],
-                       [int(values[n]) for n in ints])
+                       [int(v) for v in ints.values()])
+
+    def _initialize(self, start_time: float) -> None:
         self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time)
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
         self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
@@ -149,9 +157,12 @@ class FMUDriver:
 
     def starter(self, names: list[str]):
         """Cached per list of names: see _starter."""
-        key = ("starter", tuple(names))
+        return self._cached(self._starter, names)
+
+    def _cached(self, make, names: list[str]):
+        key = (make.__name__, tuple(names))
         if key not in self._hot:
-            self._hot[key] = self._starter(list(names))
+            self._hot[key] = make(list(names))
         return self._hot[key]
 
     def _starter(self, names: list[str]):
@@ -166,19 +177,11 @@ class FMUDriver:
         fmu = self._fmu
 
         def start(values, ints: dict | None = None) -> None:
-            self.messages.clear()
-            if not self._fresh:
-                self._call("fmi2Reset", fmu.reset)
-            self._fresh = False
+            self._reset()
             real_values[:] = [float(v) for v in values]
             self._call("setting start values", fmu.fmi2SetReal, fmu.component, vr_real, len(names), real_values)
-            if ints:
-                self._call("setting Integer parameters", fmu.setInteger, [self.vr[n] for n in ints],
-                           [int(v) for v in ints.values()])
-            self._call("fmi2SetupExperiment", fmu.setupExperiment, None, 0.0)
-            self._call("fmi2EnterInitializationMode", fmu.enterInitializationMode)
-            self._call("fmi2ExitInitializationMode", fmu.exitInitializationMode)
-            self.time = 0.0
+            self._set_integers(ints or {})
+            self._initialize(0.0)
         return start
 
     def set_tunable(self, values: dict[str, int]) -> None:
@@ -190,10 +193,7 @@ class FMUDriver:
 
     def reader(self, names: list[str]):
         """Cached per list of names: see _reader."""
-        key = ("reader", tuple(names))
-        if key not in self._hot:
-            self._hot[key] = self._reader(list(names))
-        return self._hot[key]
+        return self._cached(self._reader, names)
 
     def _reader(self, names: list[str]):
         """A function of no arguments returning get(names): the value-reference and value
