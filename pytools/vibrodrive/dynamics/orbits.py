@@ -56,6 +56,7 @@ RECOMPUTE_J = 0.3  # exact Jacobian again when a Newton step reduced the residua
 REUSE_J = 1e-7     # the last exact Jacobian serves the multipliers if computed this close to z
 NEUTRAL = 1e-9     # |mu| within this of 1 is neutral, not stable
 HERMITE_DIPS = True   # dips screened by a cubic Hermite estimate (True) or the slope bound
+_EYE = np.eye(N_Z)
 
 
 _S = np.linspace(0.0, 1.0, 9)[:, None]
@@ -479,7 +480,10 @@ def relative_state(x, v) -> np.ndarray:
     return np.array([x[1] - x[0], x[2] - x[1], v[0], v[1], v[2]], float)
 
 
+_N_STATE = len(STATE_OUTPUTS)
 SENSITIVITY_OUTPUTS = [f"sensitivity[{k}]" for k in range(1, (2 * N_MODULES) ** 2 + 1)]
+_MAP_OUTPUTS = STATE_OUTPUTS + ["grazing_switches"] + SENSITIVITY_OUTPUTS
+_XV_STARTS = [f"module[{i}].{f}" for f in "xv" for i in range(1, N_MODULES + 1)]
 
 
 def _z_maps() -> tuple[np.ndarray, np.ndarray]:
@@ -527,37 +531,38 @@ class StroboscopicMap:
         self.values = params.to_dimensional().fmu_values()
         self.values["tolerance"] = tolerance
         self.sensitivities = bool(sensitivities) and "sensitivities" in self.fmu.vr
-        self._outputs = STATE_OUTPUTS + (["grazing_switches"] + SENSITIVITY_OUTPUTS if self.sensitivities else [])
+        self._outputs = _MAP_OUTPUTS if self.sensitivities else STATE_OUTPUTS
         self._read = self.fmu.reader(self._outputs)
         # parameters, then the start values of x and v (the last 2N entries)
-        self._start_names = list(self.values) + [f"module[{i}].{f}" for f in "xv" for i in range(1, N_MODULES + 1)]
+        self._start_names = list(self.values) + _XV_STARTS
         self._start = self.fmu.starter(self._start_names)
-        self._start_values = [float(self.values[n]) for n in self.values] + [0.0] * (2 * N_MODULES)
+        self._start_values = list(self.values.values()) + [0.0] * (2 * N_MODULES)
+        self._ints = {"sensitivities": 1} if self.sensitivities else None
         self.evaluations = 0
 
     def __call__(self, z) -> MapValue:
-        n = N_MODULES
         vals = self._start_values
-        vals[-2 * n:-n] = positions(z)
-        vals[-n:] = [float(v) for v in z[n - 1:N_Z]]
-        self._start(vals, {"sensitivities": 1} if self.sensitivities else None)
+        vals[-2 * N_MODULES:-N_MODULES] = positions(z)
+        vals[-N_MODULES:] = z[N_MODULES - 1:N_Z].tolist()
+        self._start(vals, self._ints)
         self.fmu.advance(self.duration)
-        g = self._read()
         self.evaluations += 1
-        return self._value(g, np.zeros_like(g))
+        return self._value(self._read())
 
-    def _value(self, g, g0) -> MapValue:
-        """MapValue from the outputs g at the end and g0 at the start (cumulative ones differ)."""
+    def _value(self, g, g0=None) -> MapValue:
+        """MapValue from the outputs g at the end and g0 at the start (None: the start of
+        the run, where the cumulative outputs are 0).  Called at every FMU run of Newton,
+        so written for few numpy operations."""
         n = N_MODULES
         J, grazing = None, 0
+        d = g[:_N_STATE] if g0 is None else g[:_N_STATE] - g0[:_N_STATE]
         if self.sensitivities:
-            grazing = int(g[1 + 5 * n] - g0[1 + 5 * n])
-            J = Z_FROM_XV @ g[2 + 5 * n:].reshape(2 * n, 2 * n) @ XV_FROM_Z
-        d = (g[:1 + 5 * n] - g0[:1 + 5 * n]).tolist()
-        x, v, modes = g[1:1 + n], g[1 + n:1 + 2 * n], g[1 + 2 * n:1 + 3 * n].astype(int).tolist()
-        z = np.array([*(x[1:] - x[:-1]).tolist(), *v.tolist()])
-        return MapValue(z, tuple(modes), d[0], tuple(round(s) for s in d[1 + 3 * n:1 + 4 * n]),
-                        tuple(d[1 + 4 * n:1 + 5 * n]), J, grazing)
+            grazing = int(g[_N_STATE] - (0.0 if g0 is None else g0[_N_STATE]))
+            J = Z_FROM_XV @ g[_N_STATE + 1:].reshape(2 * n, 2 * n) @ XV_FROM_Z
+        d = d.tolist()
+        return MapValue(Z_FROM_XV @ g[1:1 + 2 * n], tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]), d[0],
+                        tuple(round(s) for s in d[1 + 3 * n:1 + 4 * n]), tuple(d[1 + 4 * n:1 + 5 * n]),
+                        J, grazing)
 
     def settle_and_map(self, t: float) -> tuple[np.ndarray, MapValue]:
         """(from_rest(t), the map's value there) in one FMU run at the map's tolerance: from
@@ -567,15 +572,14 @@ class StroboscopicMap:
             z = self.from_rest(t)
             return z, self(z)
         t0 = max(1, round(t / self.params.period)) * self.params.period
-        self.fmu.start(self.values)
+        self._start(self._start_values[:-2 * N_MODULES] + [0.0] * (2 * N_MODULES))    # from rest
         self.fmu.advance(t0)
         g0 = self._read()
         self.fmu.set_tunable({"sensitivities": 1})
         self.fmu.advance(t0 + self.duration)
         g = self._read()
         self.evaluations += 1
-        n = N_MODULES
-        return relative_state(g0[1:1 + n], g0[1 + n:1 + 2 * n]), self._value(g, g0)
+        return Z_FROM_XV @ g0[1:1 + 2 * N_MODULES], self._value(g, g0)
 
     def from_rest(self, t: float, tolerance: float = 1e-6) -> np.ndarray:
         """The relative state after a settling run from rest to the whole period nearest t
@@ -726,31 +730,31 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
     J, J_at = None, None
     last_ratio = 0.0
     step = None
-    A = None if J0 is None else np.asarray(J0, float) - np.eye(N_Z)
+    A = None if J0 is None else np.asarray(J0, float) - _EYE
     for it in range(1, max_iter + 1):
-        stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
+        # v_i of a module that the map leaves stuck: no coordinate, fixed at 0
+        fixed = [2 + i for i, m in enumerate(val.modes) if m == 0]
         if val.J is not None:
-            J, J_at = val.J, z.copy()
-        if nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end):
+            J, J_at = val.J, z
+        if nr <= tol and all(z[j] == 0.0 for j in fixed):
             return z, val, J, J_at, it - 1, True
         if val.J is not None:
-            A = val.J - np.eye(N_Z)
+            A = val.J - _EYE
         elif (J is None and A is None) or last_ratio > RECOMPUTE_J:
             # the exact Jacobian; in between, Broyden's update keeps convergence superlinear
-            J, J_at = flow().propagate(z, pmap.duration).J, z.copy()
-            A = J - np.eye(N_Z)
+            J, J_at = flow().propagate(z, pmap.duration).J, z
+            A = J - _EYE
         elif step is not None:
             s, y = step
             A = A + np.outer(y - A @ s, s) / (s @ s)
-        fixed = [2 + i for i in stuck_end]
-        free = [j for j in range(N_Z) if j not in fixed]
-        dz = np.zeros(N_Z)
-        dz[fixed] = -z[fixed]                 # a module the map leaves stuck: v_i = 0 exactly
         if fixed:
+            free = [j for j in range(N_Z) if j not in fixed]
+            dz = np.zeros(N_Z)
+            dz[fixed] = -z[fixed]
             rhs = -r[free] - A[np.ix_(free, fixed)] @ dz[fixed]
             Af = A[np.ix_(free, free)]
         else:
-            rhs, Af = -r, A
+            free, dz, rhs, Af = slice(None), np.empty(N_Z), -r, A
         try:
             dz[free] = np.linalg.solve(Af, rhs)
         except np.linalg.LinAlgError:
@@ -772,9 +776,8 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
         step = (zn - z, rn - r)
         z, val, r, nr = zn, vn, rn, nrn
     if val.J is not None:
-        J, J_at = val.J, z.copy()
-    stuck_end = [i for i in range(N_MODULES) if val.modes[i] == 0]
-    ok = nr <= tol and all(z[2 + i] == 0.0 for i in stuck_end)
+        J, J_at = val.J, z
+    ok = nr <= tol and all(z[2 + i] == 0.0 for i, m in enumerate(val.modes) if m == 0)
     return z, val, J, J_at, max_iter, ok
 
 

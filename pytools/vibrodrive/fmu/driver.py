@@ -60,6 +60,17 @@ def check_chain(params, n_modules: int) -> None:
         raise ParameterError(f"{name} must be {n_modules} phases (the FMU's chain has {n_modules} modules), got {n}")
 
 
+def _runs(positions: list[int]) -> list[tuple[int, int, int]]:
+    """Maximal runs of consecutive positions: (first, last + 1, index of first in the list)."""
+    runs = []
+    for k, pos in enumerate(positions):
+        if runs and runs[-1][1] == pos:
+            runs[-1][1] = pos + 1
+        else:
+            runs.append([pos, pos + 1, k])
+    return [tuple(r) for r in runs]
+
+
 class FMUDriver:
     """One Co-Simulation instance of the FMU, reused for many runs."""
 
@@ -87,6 +98,11 @@ class FMUDriver:
                               modelIdentifier=self.model_description.coSimulation.modelIdentifier,
                               instanceName="vibrodrive")
         self._fmu.instantiate(callbacks=self._callbacks)
+        # The calls made at every run (reset, initialization, doStep, the prebuilt
+        # start and read) go to the FMI C functions directly, with their prototypes as
+        # fmpy declared them: fmpy's Python wrappers (argument conversion, call logging)
+        # were about a third of a one-period run, the unit of shooting's Newton.
+        self._dll, self._component = self._fmu.dll, self._fmu.component
         self._fresh = True
         self.time = 0.0
 
@@ -99,6 +115,12 @@ class FMUDriver:
         except Exception as e:
             detail = "; ".join(self.messages[-3:]) or str(e)
             raise FMUError(f"{what}: {detail}") from None
+
+    def _check(self, what: str, status: int) -> None:
+        """FMUError for a status above fmi2Warning (as fmpy raises) from a direct C call."""
+        if status > 1:
+            detail = "; ".join(self.messages[-3:]) or f"status {status}"
+            raise FMUError(f"{what}: {detail}")
 
     def start(self, values: dict[str, float], start_time: float = 0.0) -> None:
         """Reset the instance, set start values by name (Reals, and Integer parameters
@@ -116,18 +138,21 @@ class FMUDriver:
     def _reset(self) -> None:
         self.messages.clear()
         if not self._fresh:
-            self._call("fmi2Reset", self._fmu.reset)
+            self._check("fmi2Reset", self._dll.fmi2Reset(self._component))
         self._fresh = False
 
     def _set_integers(self, ints: dict) -> None:
         if ints:
-            self._call("setting Integer parameters", self._fmu.setInteger, [self.vr[n] for n in ints],
-                       [int(v) for v in ints.values()])
+            n = len(ints)
+            self._check("setting Integer parameters", self._dll.fmi2SetInteger(
+                self._component, (fmi2ValueReference * n)(*[self.vr[k] for k in ints]), n,
+                (fmi2Integer * n)(*[int(v) for v in ints.values()])))
 
     def _initialize(self, start_time: float) -> None:
-        self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, start_time)
-        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
-        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+        dll, c = self._dll, self._component
+        self._check("fmi2SetupExperiment", dll.fmi2SetupExperiment(c, 0, 0.0, start_time, 0, 0.0))
+        self._check("fmi2EnterInitializationMode", dll.fmi2EnterInitializationMode(c))
+        self._check("fmi2ExitInitializationMode", dll.fmi2ExitInitializationMode(c))
         self.time = start_time
 
     def start_dimensional(self, params: Dimensional, tolerance: float | None = None) -> None:
@@ -141,7 +166,9 @@ class FMUDriver:
         """Advance the co-simulation to time t in one communication step."""
         if t < self.time:
             raise ValueError(f"cannot go back in time from {self.time} to {t}")
-        self._call(f"fmi2DoStep to t = {t}", self._fmu.doStep, self.time, t - self.time)
+        status = self._dll.fmi2DoStep(self._component, self.time, t - self.time, 1)
+        if status > 1:
+            self._check(f"fmi2DoStep to t = {t}", status)
         self.time = t
 
     def get(self, names: list[str]) -> np.ndarray:
@@ -174,12 +201,12 @@ class FMUDriver:
             raise KeyError(f"unknown FMU Real variable(s): {', '.join(unknown)}")
         vr_real = (fmi2ValueReference * len(names))(*[self.vr[n] for n in names])
         real_values = (fmi2Real * len(names))()
-        fmu = self._fmu
+        set_real, c = self._dll.fmi2SetReal, self._component
 
         def start(values, ints: dict | None = None) -> None:
             self._reset()
             real_values[:] = [float(v) for v in values]
-            self._call("setting start values", fmu.fmi2SetReal, fmu.component, vr_real, len(names), real_values)
+            self._check("setting start values", set_real(c, vr_real, len(names), real_values))
             self._set_integers(ints or {})
             self._initialize(0.0)
         return start
@@ -204,17 +231,21 @@ class FMUDriver:
         vr_int = (fmi2ValueReference * len(ints))(*[self.vr[names[k]] for k in ints])
         real_values, int_values = (fmi2Real * len(reals))(), (fmi2Integer * len(ints))()
         real_view, int_view = np.frombuffer(real_values, float), np.frombuffer(int_values, np.int32)
+        get_real, get_integer, c = self._dll.fmi2GetReal, self._dll.fmi2GetInteger, self._component
+        # the values go into place by runs of consecutive names (slices: cheaper than an
+        # index array for the usual lists, where Reals and Integers come in blocks)
+        real_runs, int_runs = _runs(reals), _runs(ints)
 
         def read() -> np.ndarray:
             out = np.empty(len(names))
             if reals:
-                self._call("fmi2GetReal", self._fmu.fmi2GetReal, self._fmu.component, vr_real, len(reals),
-                           real_values)
-                out[reals] = real_view
+                self._check("fmi2GetReal", get_real(c, vr_real, len(reals), real_values))
+                for a, b, k in real_runs:
+                    out[a:b] = real_view[k:k + b - a]
             if ints:
-                self._call("fmi2GetInteger", self._fmu.fmi2GetInteger, self._fmu.component, vr_int, len(ints),
-                           int_values)
-                out[ints] = int_view
+                self._check("fmi2GetInteger", get_integer(c, vr_int, len(ints), int_values))
+                for a, b, k in int_runs:
+                    out[a:b] = int_view[k:k + b - a]
             return out
         return read
 
