@@ -149,3 +149,41 @@ def test_shooting_with_dimensional_parameters_reports_m_per_s(fmu):
     assert shot.method == "shooting" and shot.V_mps is not None
     assert shot.V == pytest.approx(settled.V, abs=1e-6)
     assert shot.V_mps == pytest.approx(settled.V_mps, rel=1e-5)
+
+
+def test_evaluation_tolerance_schedule(fmu):
+    from vibrodrive.dynamics.orbits import FORCING, _evaluation_tolerance
+    pmap = StroboscopicMap(PURE_SLIP, tolerance=1e-8, fmu=fmu)
+    assert _evaluation_tolerance(pmap, 0.3, None) is None            # off
+    assert _evaluation_tolerance(pmap, 0.3, 1e-9) is None            # not looser than the map's
+    assert _evaluation_tolerance(pmap, 0.3, 1e-5) == 1e-5            # far: capped at the loosest
+    assert _evaluation_tolerance(pmap, 1e-2, 1e-5) == pytest.approx(FORCING * 1e-4)
+    assert _evaluation_tolerance(pmap, 1e-4, 1e-5) is None           # near: the map's own
+
+
+def test_loose_evaluations_far_from_the_orbit_leave_it_unchanged(fmu):
+    """Inexact Newton (loose FMU tolerance far from the orbit) ends on the same orbit as
+    Newton at the map's tolerance throughout, and what it reports is measured there."""
+    for params in (PURE_SLIP, Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))):
+        exact = shoot(params, tolerance=1e-8, fmu=fmu, loose_tolerance=None)
+        inexact = shoot(params, tolerance=1e-8, fmu=fmu, loose_tolerance=1e-5)
+        assert exact.converged and inexact.converged
+        assert abs(inexact.V - exact.V) < 1e-8
+        assert np.abs(inexact.z - exact.z).max() < 1e-6
+        again = StroboscopicMap(params, tolerance=1e-8, fmu=fmu)(inexact.z)   # at the map's tolerance
+        assert np.abs(again.z - inexact.z).max() == pytest.approx(inexact.residual, rel=1e-9, abs=1e-15)
+        assert again.drift / params.period == inexact.V
+        assert np.array_equal(again.J, inexact.monodromy)
+
+
+def test_newton_does_not_end_on_a_loose_evaluation(fmu):
+    """A residual below tol measured at a loose tolerance is measured again at the map's."""
+    from vibrodrive.dynamics.orbits import _newton
+    orbit = shoot(PURE_SLIP, tolerance=1e-8, fmu=fmu)
+    pmap = StroboscopicMap(PURE_SLIP, tolerance=1e-8, fmu=fmu)
+    first = pmap(orbit.z, 1e-5)
+    assert first.tolerance == 1e-5 and np.abs(first.z - orbit.z).max() < 1e-3
+    z, val, J, J_at, it, ok = _newton(pmap, None, orbit.z, 1e-3, 5, first=first, loose=1e-5)
+    assert ok and it == 0 and val.tolerance is None
+    assert pmap.evaluations == 2
+    assert np.array_equal(val.z, pmap(orbit.z).z)

@@ -16,6 +16,11 @@ state of period p T whose centre drifts at V_s = (X(pT) - X(0)) / (pT).
   I - e e^T for sliding -> stuck, I + (a+/a- - 1) e e^T for a direct reversal).  The map's
   Jacobian in z is L S R (R: z -> positions with X = 0, L: positions -> stretches), so
   Newton is a true Newton iteration at the cost of one FMU run per step.
+* Far from the orbit Newton is inexact on purpose: the settling start and the
+  evaluations whose residual will still be large run the FMU at a looser tolerance
+  (up to LOOSE_TOLERANCE, `_evaluation_tolerance`), which costs fewer steps; Newton ends
+  only on an evaluation at the map's own tolerance, so V_s, the residual and the
+  multipliers of the orbit are measured there.
 * `LinearFlow` is the independent exact construction in Python: it propagates the state
   and its sensitivity with matrix exponentials of an augmented system (state,
   sin Omega t, cos Omega t, 1), locates every switch on that exact solution and
@@ -54,6 +59,8 @@ GRID = 32          # root-search cells per excitation period
 TAYLOR = 18        # terms of the indicator series in a cell, |M h| < 0.5
 RECOMPUTE_J = 0.3  # exact Jacobian again when a Newton step reduced the residual less than this
 REUSE_J = 1e-7     # the last exact Jacobian serves the multipliers if computed this close to z
+FORCING = 0.01     # inexact Newton: an evaluation's FMU tolerance up to FORCING |r|^2 (_evaluation_tolerance)
+LOOSE_TOLERANCE = 1e-5   # shoot's default loosest FMU tolerance, for evaluations far from the orbit
 NEUTRAL = 1e-9     # |mu| within this of 1 is neutral, not stable
 HERMITE_DIPS = True   # dips screened by a cubic Hermite estimate (True) or the slope bound
 _EYE = np.eye(N_Z)
@@ -513,6 +520,7 @@ class MapValue:
     stuck_time: tuple
     J: np.ndarray | None = None   # d z_end / d z (the FMU's sensitivities), None without them
     grazing: int = 0              # grazing switches in the p periods (FMU, with sensitivities)
+    tolerance: float | None = None   # the FMU's tolerance for this evaluation (None: the map's)
 
 
 class StroboscopicMap:
@@ -528,6 +536,7 @@ class StroboscopicMap:
         self.periods = int(periods)
         self.duration = self.periods * params.period
         self.fmu = fmu or driver()
+        self.tolerance = tolerance
         self.values = params.to_dimensional().fmu_values()
         self.values["tolerance"] = tolerance
         self.sensitivities = bool(sensitivities) and "sensitivities" in self.fmu.vr
@@ -537,19 +546,22 @@ class StroboscopicMap:
         self._start_names = list(self.values) + _XV_STARTS
         self._start = self.fmu.starter(self._start_names)
         self._start_values = list(self.values.values()) + [0.0] * (2 * N_MODULES)
+        self._tolerance_index = self._start_names.index("tolerance")
         self._ints = {"sensitivities": 1} if self.sensitivities else None
         self.evaluations = 0
 
-    def __call__(self, z) -> MapValue:
+    def __call__(self, z, tolerance: float | None = None) -> MapValue:
+        """P^p(z); tolerance: the FMU's for this evaluation (None: the map's own)."""
         vals = self._start_values
+        vals[self._tolerance_index] = self.tolerance if tolerance is None else tolerance
         vals[-2 * N_MODULES:-N_MODULES] = positions(z)
         vals[-N_MODULES:] = z[N_MODULES - 1:N_Z].tolist()
         self._start(vals, self._ints)
         self.fmu.advance(self.duration)
         self.evaluations += 1
-        return self._value(self._read())
+        return self._value(self._read(), tolerance=tolerance)
 
-    def _value(self, g, g0=None) -> MapValue:
+    def _value(self, g, g0=None, tolerance: float | None = None) -> MapValue:
         """MapValue from the outputs g at the end and g0 at the start (None: the start of
         the run, where the cumulative outputs are 0).  Called at every FMU run of Newton,
         so written for few numpy operations."""
@@ -562,24 +574,27 @@ class StroboscopicMap:
         d = d.tolist()
         return MapValue(Z_FROM_XV @ g[1:1 + 2 * n], tuple(int(m) for m in g[1 + 2 * n:1 + 3 * n]), d[0],
                         tuple(round(s) for s in d[1 + 3 * n:1 + 4 * n]), tuple(d[1 + 4 * n:1 + 5 * n]),
-                        J, grazing)
+                        J, grazing, None if tolerance == self.tolerance else tolerance)
 
-    def settle_and_map(self, t: float) -> tuple[np.ndarray, MapValue]:
-        """(from_rest(t), the map's value there) in one FMU run at the map's tolerance: from
-        rest to the whole period nearest t, then on over the map's duration with the
-        sensitivities restarted at its start.  (The FMU without sensitivities: two runs.)"""
+    def settle_and_map(self, t: float, tolerance: float | None = None) -> tuple[np.ndarray, MapValue]:
+        """(from_rest(t), the map's value there) in one FMU run at the map's tolerance (or
+        `tolerance`): from rest to the whole period nearest t, then on over the map's
+        duration with the sensitivities restarted at its start.  (The FMU without
+        sensitivities: two runs.)"""
         if not self.sensitivities:
             z = self.from_rest(t)
-            return z, self(z)
+            return z, self(z, tolerance)
         t0 = max(1, round(t / self.params.period)) * self.params.period
-        self._start(self._start_values[:-2 * N_MODULES] + [0.0] * (2 * N_MODULES))    # from rest
+        vals = self._start_values[:-2 * N_MODULES] + [0.0] * (2 * N_MODULES)    # from rest
+        vals[self._tolerance_index] = self.tolerance if tolerance is None else tolerance
+        self._start(vals)
         self.fmu.advance(t0)
         g0 = self._read()
         self.fmu.set_tunable({"sensitivities": 1})
         self.fmu.advance(t0 + self.duration)
         g = self._read()
         self.evaluations += 1
-        return Z_FROM_XV @ g0[1:1 + 2 * N_MODULES], self._value(g, g0)
+        return Z_FROM_XV @ g0[1:1 + 2 * N_MODULES], self._value(g, g0, tolerance)
 
     def from_rest(self, t: float, tolerance: float = 1e-6) -> np.ndarray:
         """The relative state after a settling run from rest to the whole period nearest t
@@ -712,7 +727,22 @@ def averaging_guess(params: Dimensionless):
     return np.array([float(e1), float(e2), *(s.V + np.asarray(C, float))])
 
 
-def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapValue | None = None):
+def _evaluation_tolerance(pmap: StroboscopicMap, nr: float, loose: float | None) -> float | None:
+    """The FMU's tolerance for the evaluation at the next Newton iterate (None: the map's).
+
+    Inexact Newton: an evaluation far from the fixed point need only be accurate to a
+    small share of the residual expected there, about |r|^2 by quadratic convergence;
+    the map's error is at most about 4 times the FMU's tolerance (measured from 1e-8 to 1e-4), so
+    FORCING |r|^2, between the map's tolerance and `loose`, keeps it below a few per
+    cent of that residual.  Only evaluations at the map's own tolerance end Newton."""
+    if loose is None or not loose > pmap.tolerance:
+        return None
+    t = FORCING * nr * nr
+    return min(t, loose) if t > pmap.tolerance else None
+
+
+def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapValue | None = None,
+            loose: float | None = None):
     """Newton on the sliding coordinates with FMU residuals and exact Jacobians.
 
     With the FMU's sensitivities every evaluation of the map brings the exact Jacobian at
@@ -722,6 +752,8 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
     (J0: a Jacobian to start with).
 
     first: the map's value at z, if already known.
+    loose: the loosest FMU tolerance for evaluations far from the fixed point
+    (`_evaluation_tolerance`; None: every evaluation at the map's tolerance).
     Returns (z, map value at z, a Jacobian J, the z where J was computed, iterations, ok)."""
     z = np.array(z, float)
     val = first if first is not None else pmap(z)
@@ -732,6 +764,11 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
     step = None
     A = None if J0 is None else np.asarray(J0, float) - _EYE
     for it in range(1, max_iter + 1):
+        if nr <= tol and val.tolerance is not None:
+            # small enough to end, but measured at a loose tolerance: measure again
+            val = pmap(z)
+            r = val.z - z
+            nr = np.abs(r).max()
         # v_i of a module that the map leaves stuck: no coordinate, fixed at 0
         fixed = [2 + i for i, m in enumerate(val.modes) if m == 0]
         if val.J is not None:
@@ -760,10 +797,11 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
         except np.linalg.LinAlgError:
             dz[free] = np.linalg.lstsq(Af, rhs, rcond=None)[0]
         lam, accepted = 1.0, False
+        tolerance = _evaluation_tolerance(pmap, nr, loose)
         for _ in range(6):                   # backtracking on the FMU residual
             zn = z + lam * dz
             zn[fixed] = 0.0
-            vn = pmap(zn)
+            vn = pmap(zn, tolerance)
             rn = vn.z - zn
             nrn = np.abs(rn).max()
             if nrn < nr or nrn <= tol:
@@ -777,14 +815,14 @@ def _newton(pmap: StroboscopicMap, flow, z, tol, max_iter, J0=None, first: MapVa
         z, val, r, nr = zn, vn, rn, nrn
     if val.J is not None:
         J, J_at = val.J, z
-    ok = nr <= tol and all(z[2 + i] == 0.0 for i, m in enumerate(val.modes) if m == 0)
+    ok = nr <= tol and val.tolerance is None and all(z[2 + i] == 0.0 for i, m in enumerate(val.modes) if m == 0)
     return z, val, J, J_at, max_iter, ok
 
 
 def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, max_iter: int = 15,
           tolerance: float = 1e-10, settle_starts=(12.0, "averaging", 300.0, 1500.0), fmu=None,
           flow: LinearFlow | None = None, stable_only: bool = False, J0=None,
-          sensitivities: bool = True) -> PeriodicOrbit:
+          sensitivities: bool = True, loose_tolerance: float | None = LOOSE_TOLERANCE) -> PeriodicOrbit:
     """Periodic steady state of period `periods` T by Newton on the FMU's stroboscopic map.
 
     Starts from z0 if given, then from each of `settle_starts` in turn: the state after
@@ -800,6 +838,10 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
     solver (each map evaluation brings its own); False, or an FMU without them: from
     `flow` (LinearFlow), with Broyden updates started from J0 (continuation passes its
     neighbour's monodromy matrix; J0 is not needed with the FMU's sensitivities).
+    loose_tolerance: the settling start and the Newton evaluations far from the orbit run
+    the FMU at a looser tolerance, up to this (`_evaluation_tolerance`); the orbit itself
+    is converged, and its V_s, multipliers and residual are measured, at `tolerance`.
+    None: every run at `tolerance`.
 
     A module that the map leaves stuck at the sampling instant has v_i = 0 there for every
     nearby start, so its v_i is no coordinate of the map: Newton fixes it at 0 and solves
@@ -808,6 +850,8 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         raise TypeError("shoot takes Dimensionless parameters")
     pmap = StroboscopicMap(params, periods, tolerance, fmu, sensitivities=sensitivities)
     flows = [flow]
+    # a start from rest is far from the orbit: its run needs no more accuracy than Newton's first step
+    settle_tolerance = max(loose_tolerance, tolerance) if loose_tolerance else None
 
     def get_flow() -> LinearFlow:
         if flows[0] is None:
@@ -821,7 +865,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         if t == "averaging":
             tries.append(("averaging", lambda: averaging_guess(params)))
         else:
-            tries.append((f"settled t={t:g}", lambda t=t: pmap.settle_and_map(t)))
+            tries.append((f"settled t={t:g}", lambda t=t: pmap.settle_and_map(t, settle_tolerance)))
 
     def exact_J(z, J, J_at):
         """The monodromy matrix at z: the FMU's (it is at z), else LinearFlow's."""
@@ -839,7 +883,7 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
             z_start, first = z_start
         try:
             z, val, J, J_at, it, ok = _newton(pmap, get_flow, z_start, tol, max_iter,
-                                              J0 if label == "given" else None, first)
+                                              J0 if label == "given" else None, first, loose_tolerance)
         except RuntimeError:
             continue
         total_it += it
