@@ -207,3 +207,39 @@ def test_linear_flow_handles_a_switch_just_before_the_end(orbits):
     short = flow.propagate(orbit.z, first.t + 1e-13 * flow.h)
     assert len(short.events) == 1 and short.events[0].t == pytest.approx(first.t, abs=1e-12)
     assert np.isfinite(short.J).all()
+
+
+def test_an_input_jump_keeps_the_sensitivities_right(fmu, orbits):
+    """A step of delta_omega[i] at a communication point makes v_i jump by
+    -m (xi'+ - xi'-) / (M + m), an amount that does not depend on the state: the jump map
+    is y -> y + c, its Jacobian I, so S passes it unchanged (a stuck module's zero row
+    stays zero).  Checked against central differences of the end state over the same
+    input schedule, for jumps that keep, and that change, the modes."""
+    z0 = orbits["stick-slip"].z
+    T = STICK_SLIP.period
+    names = [f"module[{i}].{f}" for f in "xv" for i in (1, 2, 3)]
+
+    def run(y0, sensitivities, jumps):
+        values = start_values(STICK_SLIP, z0, sensitivities)
+        values.update(zip(names, y0))
+        fmu.start(values)
+        for t, dw in jumps:
+            fmu.advance(t)
+            fmu.set_inputs({f"delta_omega[{i}]": w for i, w in enumerate(dw, start=1)})
+        fmu.advance(T)
+        g = fmu.get(names + ["grazing_switches"] + SENSITIVITY_OUTPUTS)
+        return g[:6], g[6], g[7:].reshape(6, 6)
+
+    y0 = np.array([*positions(z0), *z0[2:5]])
+    for jumps in ([(0.3 * T, (0.4, 0.0, -0.3))], [(0.2 * T, (0.0, 2.0, 0.0)), (0.6 * T, (0.0, -1.5, 0.5))]):
+        y1, grazing, S = run(y0, 1, jumps)
+        assert grazing == 0 and np.isfinite(S).all()
+        h = 1e-6
+        S_fd = np.empty((6, 6))
+        for j in range(6):
+            d = np.zeros(6)
+            d[j] = h
+            S_fd[:, j] = (run(y0 + d, 0, jumps)[0] - run(y0 - d, 0, jumps)[0]) / (2 * h)
+        assert np.abs(S - S_fd).max() < 1e-4 * max(1.0, np.abs(S_fd).max())
+        # the jumps did something: the end state differs from the run without inputs
+        assert np.abs(y1 - run(y0, 0, [])[0]).max() > 1e-3
