@@ -185,3 +185,32 @@ def test_linear_flow_jacobian_gives_the_same_branch_over_the_grazing_point(fmu):
     assert len(ends[0]) == len(ends[1]) == 1 and ends[0][0] == pytest.approx(ends[1][0], abs=1e-6)
     assert b.values[-1] == pytest.approx(0.875) and not any(k in ("gap", "fold") for _, _, k, _ in b.labels)
     assert np.interp(a.values, b.values, b.V) == pytest.approx(a.V, abs=1e-6)
+
+
+def test_steps_over_a_point_the_corrector_cannot_pass_and_labels_the_gap():
+    """Where no step of the corrector converges while the branch moves in lam (a
+    non-smooth point; here the map itself fails on a short interval of lam, as the FMU
+    map does where Newton cannot confirm an orbit), the continuation takes a
+    natural-parameter step across, labels it "gap", and goes on with its normal step."""
+    def P(z, lam):
+        if 0.2 < lam < 0.205:
+            raise RuntimeError("no orbit confirmed")
+        return z - 0.5 * (z - np.array([lam, lam ** 2]))       # fixed points z = (lam, lam^2)
+    kw = dict(ds=0.004, ds_max=0.004)                          # steps shorter than the interval
+    res = pseudo_arclength(SmoothMap(P, 2), np.zeros(2), 0.0, (0.0, 0.3), **kw)
+    gaps = [(i, v) for i, v, kind, _ in res.labels if kind == "gap"]
+    assert len(gaps) == 1
+    i, after = gaps[0]
+    before = res.points[i - 1].lam
+    # from just before the interval: the jump of 1e-3 fails inside it, that of 1e-2 passes
+    assert 0.2 - 1e-4 < before <= 0.2 and after == pytest.approx(before + 1e-2, abs=1e-12)
+    assert res.points[i].lam == after
+    lam = np.array([p.lam for p in res.points])
+    z = np.array([p.z for p in res.points])
+    assert np.abs(z - np.column_stack([lam, lam ** 2])).max() < 1e-8      # all on the branch
+    assert np.all(np.diff(lam) > 0) and lam[-1] == pytest.approx(0.3)
+    steps = np.diff(lam[i:])
+    assert steps[-3:].min() > 0.002               # the normal step again after the gap
+    # without jumps it ends at the stalling point and says so
+    stuck = pseudo_arclength(SmoothMap(P, 2), np.zeros(2), 0.0, (0.0, 0.3), jumps=(), **kw)
+    assert stuck.points[-1].lam <= 0.2 and "corrector failed" in stuck.labels[-1][3]
