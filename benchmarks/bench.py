@@ -207,7 +207,7 @@ def bench_shooting(quick: bool) -> list[str]:
     from vibrodrive.theory.averaging import solve
     from vibrodrive.theory.averaging_batch import solve_points
     driver()
-    reps = 3 if quick else 10
+    reps = 3 if quick else 20
     rows, ratios = [], []
     for label, p in [("optimum k = 0.25, phi = (0, 0, 3.1)", OPTIMUM),
                      ("stick-slip k = 0.75, phi = (0, 0, 3) (module 2 sticks)", Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0)))]:
@@ -239,7 +239,8 @@ def bench_shooting(quick: bool) -> list[str]:
         "## Periodic orbits by shooting (issue 9)",
         "",
         "steady_state(method='shooting'): Newton on the FMU's stroboscopic map (FMU tolerance 1e-8, residual "
-        "<= 1e-9), exact monodromy matrix, stability checked; "
+        "<= 1e-9; the settling start and the evaluations far from the orbit at up to 1e-5, inexact Newton), "
+        "exact monodromy matrix, stability checked; "
         "settling: 1500 time units from rest and 20 periods (tolerance 1e-8). Best of "
         f"{reps} runs each, the two methods interleaved.",
         "",
