@@ -68,6 +68,13 @@ EQUIVALENT: dict[str, str] = {
     "vibrodrive.theory.averaging.x_solve_line__mutmut_17":
         "phi[:, 1] instead of phi[:, 0] in np.broadcast_arrays: that fifth array only sets the number of "
         "points (its broadcast value `_` is discarded), and every column of phi has the same shape",
+    "vibrodrive.theory.averaging.x__newton__mutmut_2":
+        "practically: a 41st pass of the loop runs only if some row is still active after 40, i.e. it has not "
+        "converged (|G| > 1e-12) although at least 38 of its 40 steps cut |G| by 30 % or more (3 lesser ones "
+        "stop it): a linear rate held over 38 steps, which Newton's quadratic convergence at a regular root "
+        "excludes and the clipped steps far from one (where |G| is flat in a and V) cannot make. Measured "
+        "(2026-12-15): at most 19 passes over 120 000 random starts (log a in [-24, 6], any theta, |V| <= 9) "
+        "on 40 random parameter sets and at most 18 for solve (both models) on 400 and solve_line on 40",
     "vibrodrive.theory.averaging.x__newton__mutmut_40":
         "practically: nrm >= tol instead of nrm > tol keeps a row active only if its residual norm is "
         "exactly 1e-12 to the bit; it then tries one more damped step, kept only if it lowers the norm",
@@ -229,34 +236,29 @@ EQUIVALENT: dict[str, str] = {
 
 
 NOT_EQUIVALENT: dict[str, str] = {
-    "vibrodrive.theory.averaging.x_validity__mutmut_62":
-        "|y10|max = 0.1 made exclusive: differs only for a parameter set whose computed |y10|max is 0.1 to "
-        "the bit; the upper edge 10 is tested so, but no set landing on 0.1 exactly was found",
     "vibrodrive.theory.averaging.x__finish__mutmut_18":
         "candidate roots filtered at residual < 1 instead of < 1e-9 before the |fbar| <= 1e-7 check: a start "
         "that stalled within ~1e-7 of a root is then listed as a solution (to 1e-7) instead of dropped; "
         "identical wherever some start converges to each root, as on every probe",
-    "vibrodrive.theory.averaging.x_solve_line__mutmut_62":
-        "`changed = ...` instead of `changed |= ...`: the sweeps stop when the last point of a sweep gained "
-        "nothing even if others did, so roots may travel fewer points; no line found where the last point "
-        "stays unchanged while an earlier one still gains",
     "vibrodrive.theory.averaging.x_solve_line__mutmut_26":
-        "points with a finite |y10|max > 100 join the continuation: they stay 'diverged' but their roots seed "
-        "their neighbours; changes a result only where such a seed finds a root the neighbour's own starts "
-        "and other seeds miss",
+        "points with a finite |y10|max > 100 join the continuation: they are still reported diverged, so a "
+        "neighbour's result changes only (a) where their roots seed a root the neighbour's own starts and "
+        "seeds miss (the mutant finds more: a test would pin the library's miss) or (b) where a root-less one "
+        "splits the chain between two points that seed each other in one hop. (b) needs |y10|max to rise above "
+        "100 and fall back between two points with roots: on a line in phi10 only at the peak of "
+        "|sin((phi10-phi30)/2)|, where at |y10|max ~ 100 the points beside it find their roots (a ~ 75) alone, "
+        "and on a line in Omega only across Omega = 1, where no roots were found near it (5 parameter sets)",
     "vibrodrive.theory.averaging.x_solve_line__mutmut_59":
         "rows with a residual below 1 (not 1e-9) kept as a point's roots: _finish rejects the non-roots "
-        "(|fbar| <= 1e-7), but as seeds they are extra starts for the neighbours; identical on every probe",
-    "vibrodrive.theory.averaging.x__starts__mutmut_24":
-        "theta starts spaced 3 pi/8 instead of 2 pi/8 (reaching 2.6 pi): at (eps, beta, Omega, k) = (0.02, "
-        "5.013, 1.0061, 0.326), phi = (5.98, 2.79, 6.16), near the primary resonance, this mutant finds a "
-        "stable solution (V = 0.038, a = 0.10; 720 dense starts find it too) that the original's 72 starts "
-        "miss ('no steady-state solution'): the mutant is right there and the library is not - reported, "
-        "not fixed (a change of the default start grid moves every result in its last digits)",
+        "(|fbar| <= 1e-7), but as seeds they are extra starts for the neighbours, so the mutant can only find "
+        "more. On 150 random 9-point lines (2026-12-15) it differed on 28: on 24 it found a stable solution "
+        "at 1-6 points (50 in all, each confirmed a root by solve from it) where the original finds none, on "
+        "4 only in the last bits of a copy; a test could only pin the library's miss - reported, not fixed "
+        "(keeping the unconverged ends as seeds would make solve_line more complete)",
     **{f"vibrodrive.theory.averaging.x__starts__mutmut_{n}":
        "the start grid changed (a_ref floor, the order of the starts, their a or V spread): the same roots "
        "to the Newton tolerance (~1e-9) on every probe point; a test would have to pin the starts"
-       for n in (10, 19, 28, 31, 32, 33)},
+       for n in (10, 28, 31, 33)},
     "vibrodrive.theory.averaging.x__finish__mutmut_74":
         "the theta wrap taken modulo 3 pi: copies of one root found at theta just above 0 and just below "
         "2 pi are listed twice; needs a root within 1e-6 of theta = 0, not found on the probes",
@@ -268,15 +270,6 @@ NOT_EQUIVALENT: dict[str, str] = {
        "dropped silently instead of the result being 'diverged'; no probe point has a root beyond a = 100 "
        "while |y10|max <= 100"
        for n in (79, 80, 84, 85)},
-    "vibrodrive.theory.averaging.x__newton__mutmut_2":
-        "iteration limit 41 instead of 40: changes a result only where a start still improves after 40 damped "
-        "steps; no probe point of mutation/differential.py (59) and no bit-identity point does",
-    "vibrodrive.theory.averaging.x__newton__mutmut_21":
-        "the first residual of the ripple model (cm=True) evaluated without the ripple: only the first "
-        "step's acceptance compares with it; identical results on every probe and bit-identity point",
-    "vibrodrive.theory.averaging.x__newton__mutmut_44":
-        "the run-off guard looks at theta instead of log a: rows running off to a -> 0 or infinity iterate "
-        "on (to no root) and rows with |theta| >= 25 stop; identical results on every probe point",
     "vibrodrive.theory.averaging.x__unique__mutmut_3":
         "the dedup key divided by 1e7 merges every root of a point into one row: solve_line then keeps one "
         "root a point; no point with two distinct roots was found (300 random parameter sets) to test it on",

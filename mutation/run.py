@@ -52,7 +52,7 @@ MUTMUT_TESTS = ["tests/test_parameters.py", "tests/test_rules.py", "tests/test_a
 MUTMUT_TESTS_BY_MODULE = {
     "parameters": ["tests/test_parameters.py", "tests/test_mutation_kills.py", "tests/test_mutants_simulation.py"],
     "theory/averaging": ["tests/test_averaging.py", "tests/test_averaging_points.py", "tests/test_mutation_kills.py",
-                         "tests/test_rules.py"],
+                         "tests/test_rules.py", "tests/test_mutants_averaging.py"],
 }
 IGNORE = shutil.ignore_patterns(".venv", ".git", "build", "mutants", "__pycache__", ".pytest_cache",
                                 "figures", "sweeps", "*.egg-info")
