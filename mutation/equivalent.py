@@ -247,7 +247,9 @@ NOT_EQUIVALENT: dict[str, str] = {
         "splits the chain between two points that seed each other in one hop. (b) needs |y10|max to rise above "
         "100 and fall back between two points with roots: on a line in phi10 only at the peak of "
         "|sin((phi10-phi30)/2)|, where at |y10|max ~ 100 the points beside it find their roots (a ~ 75) alone, "
-        "and on a line in Omega only across Omega = 1, where no roots were found near it (5 parameter sets)",
+        "and on a line in Omega only across Omega = 1, where the roots on either side differ in theta (4.02 "
+        "below, 2.56 above at phi = (0.3, 1, 0), a ~ 21) and the original's seeds do not cross either; on 5 "
+        "other such lines no roots were found near Omega = 1",
     "vibrodrive.theory.averaging.x_solve_line__mutmut_59":
         "rows with a residual below 1 (not 1e-9) kept as a point's roots: _finish rejects the non-roots "
         "(|fbar| <= 1e-7), but as seeds they are extra starts for the neighbours, so the mutant can only find "
