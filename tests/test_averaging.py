@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from vibrodrive.parameters import PAPER as EXACT_PAPER
 from vibrodrive.parameters import Dimensionless, ParameterError
 from vibrodrive.theory import averaging as av
 
@@ -497,3 +498,19 @@ def test_finish_lists_only_rows_that_newton_converged():
     val = av.validity(p)
     assert len(av._finish(p, X, np.array([0.0]), val, False).solutions) == 1
     assert av._finish(p, X, np.array([0.5]), val, False).solutions == []
+
+
+def test_solve_line_finds_what_solve_finds_where_continuation_stalls():
+    """Fig. 16's family at k = 0.45 (phi20 = 0, phi30 = 3), phi10 on a 121-point grid:
+    at phi10 = 0.890 Newton from both neighbours' roots stalls beside a kink of the
+    averaged equations (|G| ~ 2e-3, V 3e-5 off) and the coarse grid misses the root, so
+    solve_line reported no solution where solve (its default grid) finds the stable one.
+    A point whose seeds do not converge now gets solve's full search."""
+    x = np.linspace(0.0, 2 * np.pi, 121)[16:19]
+    phi = np.column_stack([x, np.zeros(3), np.full(3, 3.0)])
+    P = EXACT_PAPER     # the claims' lines use the paper's case exactly
+    line = av.solve_line(P.eps, P.beta, P.Omega, 0.45, phi)
+    for ph, r in zip(phi, line):
+        (s,) = av.solve(P.eps, P.beta, P.Omega, 0.45, tuple(ph)).stable_solutions()
+        assert [v.V for v in r.stable_solutions()] == [pytest.approx(s.V, abs=1e-9)]
+    assert line[1].stable_solutions()[0].V == pytest.approx(0.07704, abs=1e-5)

@@ -360,7 +360,12 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
 
     A coarse global start grid for all points is solved in one vectorised Newton run; then
     each point is re-solved from its neighbours' roots (continuation, both directions,
-    repeated `sweeps` times or until nothing changes). Returns a list of AveragingResult.
+    repeated `sweeps` times or until nothing changes). A point where Newton from some
+    neighbour's root does not converge also gets the full search of `solve` (its default
+    start grid), once: a neighbour's root lies next to a root of the point unless that root
+    ends between them, and Newton with its finite-difference Jacobian can stall beside a
+    kink of the averaged equations (where a module's motion changes kind) short of a root
+    that other starts reach. Returns a list of AveragingResult.
     """
     phi = np.atleast_2d(np.asarray(phi, float))
     e, b, O, kk, _ = np.broadcast_arrays(*(np.asarray(x, float) for x in (eps, beta, Omega, k)),
@@ -369,15 +374,19 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
     roots = {i: np.zeros((0, 3)) for i in range(len(plist))}
+    stalled, searched = set(), set()
 
-    def run(X0, owner):
+    def run(X0, owner, seeded=False):
         X, nrm = _newton(X0, _P([plist[i] for i in owner], 1), bool(cm_oscillation))
         changed = False
         for i in set(owner.tolist()):
-            new = np.vstack([roots[i], X[(owner == i) & (nrm < 1e-9)]])
+            mine = owner == i
+            new = np.vstack([roots[i], X[mine & (nrm < 1e-9)]])
             new = _unique(new)
             changed |= len(new) > len(roots[i])
             roots[i] = new
+            if seeded and not (nrm[mine] < 1e-9).all():
+                stalled.add(i)
         return changed
 
     if ok:   # coarse global search, all points in one vectorised Newton run
@@ -386,8 +395,16 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
     for _ in range(sweeps):   # continuation: seed every point with its neighbours' roots
         pairs = [(i, nb) for j, i in enumerate(ok) for nb in ok[max(j - 1, 0):j + 2] if nb != i]
         seeds = [roots[nb] for i, nb in pairs if len(roots[nb])]
-        if not seeds or not run(np.vstack(seeds), np.array(
-                [i for i, nb in pairs for _ in range(len(roots[nb]))])):
+        if not seeds:
+            break
+        changed = run(np.vstack(seeds), np.array([i for i, nb in pairs for _ in range(len(roots[nb]))]),
+                      seeded=True)
+        full = sorted(stalled - searched)
+        if full:   # the full search of solve where continuation did not converge
+            searched.update(full)
+            X0 = [_starts(plist[i], vals[i]["y10_max"], **_GRID) for i in full]
+            changed |= run(np.vstack(X0), np.repeat(full, len(X0[0])))
+        if not changed:
             break
     return [_finish(p, roots[i], np.zeros(len(roots[i])), vals[i], bool(cm_oscillation))
             for i, p in enumerate(plist)]
