@@ -156,7 +156,8 @@ EQUIVALENT: dict[str, str] = {
        for name in ("x__finish__mutmut_17", "x__finish__mutmut_38", "x__finish__mutmut_57", "x__finish__mutmut_65",
                     "x__finish__mutmut_75", "x__finish__mutmut_81", "x__finish__mutmut_92", "x__finish__mutmut_95",
                     "x__finish__mutmut_142", "x__newton__mutmut_45", "x__newton__mutmut_178",
-                    "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_58")},
+                    "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_61",
+                    "x_solve_line__mutmut_71")},
     **{f"vibrodrive.theory.averaging.{name}":
        "practically: _finish's duplicate test loosened or tightened where copies of one root agree to "
        "~1e-9 (they converged to |G| < 1e-9) and distinct roots differ by far more than 1e-6: it changes "
@@ -168,8 +169,9 @@ EQUIVALENT: dict[str, str] = {
     **{f"vibrodrive.theory.averaging.x_solve_line__mutmut_{n}":
        "practically: the continuation's `changed` is always true, so solve_line runs all its sweeps even "
        "when one changes nothing: those re-solve from the same converged roots, their copies are merged by "
-       "_unique (1e-7) behind the rows already there and by _finish (1e-6), which keeps the first copy"
-       for n in (52, 64)},
+       "_unique (1e-7) behind the rows already there and by _finish (1e-6), which keeps the first copy; "
+       "the points left to search in full (stalled - searched) are then empty"
+       for n in (54, 67)},
 
     "vibrodrive.theory.averaging.x_solve__mutmut_8":
         "the early return at divergence taken only for an infinite |y10|max: for a finite |y10|max > 100 "
@@ -250,13 +252,6 @@ NOT_EQUIVALENT: dict[str, str] = {
         "and on a line in Omega only across Omega = 1, where the roots on either side differ in theta (4.02 "
         "below, 2.56 above at phi = (0.3, 1, 0), a ~ 21) and the original's seeds do not cross either; on 5 "
         "other such lines no roots were found near Omega = 1",
-    "vibrodrive.theory.averaging.x_solve_line__mutmut_59":
-        "rows with a residual below 1 (not 1e-9) kept as a point's roots: _finish rejects the non-roots "
-        "(|fbar| <= 1e-7), but as seeds they are extra starts for the neighbours, so the mutant can only find "
-        "more. On 150 random 9-point lines (2026-12-15) it differed on 28: on 24 it found a stable solution "
-        "at 1-6 points (50 in all, each confirmed a root by solve from it) where the original finds none, on "
-        "4 only in the last bits of a copy; a test could only pin the library's miss - reported, not fixed "
-        "(keeping the unconverged ends as seeds would make solve_line more complete)",
     **{f"vibrodrive.theory.averaging.x__starts__mutmut_{n}":
        "the start grid changed (a_ref floor, the order of the starts, their a or V spread): the same roots "
        "to the Newton tolerance (~1e-9) on every probe point; a test would have to pin the starts"

@@ -17,6 +17,7 @@ import argparse
 import fnmatch
 import functools
 import json
+import math
 import os
 import re
 import shutil
@@ -448,8 +449,8 @@ def mutmut_section(mm: MutmutResult) -> list[str]:
             if practically else "") + "), "
          f"{gaps} not killed and not argued equivalent**"
          + (f"; {tot['not checked']} not checked (listed by module below)" if tot["not checked"] else "")
-         + f". Kill rate {100 * tot['killed'] / max(n, 1):.1f}% of the checked, "
-         f"{100 * (tot['killed'] + tot['equivalent']) / max(n, 1):.1f}% counting the equivalent ones as killed.", "",
+         + f". Kill rate {_percent(tot['killed'], n)}% of the checked, "
+         f"{_percent(tot['killed'] + tot['equivalent'], n)}% counting the equivalent ones as killed.", "",
          "| module | " + " | ".join(COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
     for mod in sorted(rows):
         L.append(f"| {mod} | " + " | ".join(str(rows[mod][k]) for k in COLUMNS) + " |")
@@ -479,6 +480,11 @@ def mutmut_section(mm: MutmutResult) -> list[str]:
         L.append(f"| `{name}` | {status} | `{cell(a)}` | `{cell(b)}` | {why} |")
     L += ["", "mutmut's last lines:", "", "```", mm.log_tail, "```", ""]
     return L
+
+
+def _percent(part: int, whole: int) -> str:
+    """part/whole in per cent to one decimal, rounded down: 2891 of 2892 is 99.9, not 100.0."""
+    return f"{math.floor(1000 * part / max(whole, 1)) / 10:.1f}"
 
 
 def planted_section(path: Path) -> str:

@@ -514,3 +514,19 @@ def test_solve_line_finds_what_solve_finds_where_continuation_stalls():
         (s,) = av.solve(P.eps, P.beta, P.Omega, 0.45, tuple(ph)).stable_solutions()
         assert [v.V for v in r.stable_solutions()] == [pytest.approx(s.V, abs=1e-9)]
     assert line[1].stable_solutions()[0].V == pytest.approx(0.07704, abs=1e-5)
+
+
+def test_solve_line_searches_in_full_where_a_stretch_has_no_root():
+    """Small drifts (V ~ 1e-4, situation VIII, outside conditions (21)) that the coarse
+    grid misses along a whole stretch, so no neighbour seeds them: each point left without
+    a root gets solve's full search.  A grid given explicitly is used alone."""
+    eps, beta, Omega, k = 0.0235, 3.908, 0.78, 0.6266
+    phis = [(5.01, p, 5.42) for p in np.linspace(1.95, 2.15, 5)]
+    line = av.solve_line(eps, beta, Omega, k, phis)
+    alone = av.solve_line(eps, beta, Omega, k, phis, grid=av._COARSE)
+    for ph, r, a in zip(phis, line, alone):
+        expected = [s.V for s in av.solve(eps, beta, Omega, k, ph).stable_solutions()]
+        assert [s.V for s in r.stable_solutions()] == pytest.approx(expected, abs=1e-12)
+        assert a.solutions == []
+    assert [len(r.stable_solutions()) for r in line] == [1, 1, 1, 1, 0]
+    assert 0 < line[3].stable_solutions()[0].V < 2e-4 and line[3].stable_solutions()[0].situation == "VIII"

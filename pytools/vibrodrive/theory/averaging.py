@@ -360,12 +360,14 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
 
     A coarse global start grid for all points is solved in one vectorised Newton run; then
     each point is re-solved from its neighbours' roots (continuation, both directions,
-    repeated `sweeps` times or until nothing changes). A point where Newton from some
-    neighbour's root does not converge also gets the full search of `solve` (its default
-    start grid), once: a neighbour's root lies next to a root of the point unless that root
-    ends between them, and Newton with its finite-difference Jacobian can stall beside a
-    kink of the averaged equations (where a module's motion changes kind) short of a root
-    that other starts reach. Returns a list of AveragingResult.
+    repeated `sweeps` times or until nothing changes). With the default grid, a point
+    where Newton from some neighbour's root does not converge, or that has no root after a
+    sweep, also gets the full search of `solve` (its default start grid), once: a
+    neighbour's root lies next to a root of the point unless that root ends between them,
+    but Newton with its finite-difference Jacobian can stall beside a kink of the averaged
+    equations (where a module's motion changes kind) short of a root that other starts
+    reach, and the coarse grid misses small solutions (V ~ 1e-4) along whole stretches.
+    A given `grid` is used alone. Returns a list of AveragingResult.
     """
     phi = np.atleast_2d(np.asarray(phi, float))
     e, b, O, kk, _ = np.broadcast_arrays(*(np.asarray(x, float) for x in (eps, beta, Omega, k)),
@@ -395,12 +397,11 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
     for _ in range(sweeps):   # continuation: seed every point with its neighbours' roots
         pairs = [(i, nb) for j, i in enumerate(ok) for nb in ok[max(j - 1, 0):j + 2] if nb != i]
         seeds = [roots[nb] for i, nb in pairs if len(roots[nb])]
-        if not seeds:
-            break
-        changed = run(np.vstack(seeds), np.array([i for i, nb in pairs for _ in range(len(roots[nb]))]),
-                      seeded=True)
-        full = sorted(stalled - searched)
-        if full:   # the full search of solve where continuation did not converge
+        changed = bool(seeds) and run(np.vstack(seeds), np.array(
+            [i for i, nb in pairs for _ in range(len(roots[nb]))]), seeded=True)
+        # the full search of solve where continuation did not converge or left no root
+        full = sorted({i for i in ok if i in stalled or not len(roots[i])} - searched) if grid is None else []
+        if full:
             searched.update(full)
             X0 = [_starts(plist[i], vals[i]["y10_max"], **_GRID) for i in full]
             changed |= run(np.vstack(X0), np.repeat(full, len(X0[0])))
