@@ -505,7 +505,7 @@ def test_solve_line_finds_what_solve_finds_where_continuation_stalls():
     at phi10 = 0.890 Newton from both neighbours' roots stalls beside a kink of the
     averaged equations (|G| ~ 2e-3, V 3e-5 off) and the coarse grid misses the root, so
     solve_line reported no solution where solve (its default grid) finds the stable one.
-    A point whose seeds do not converge now gets solve's full search."""
+    A point that continuation leaves without a root now gets solve's full search."""
     x = np.linspace(0.0, 2 * np.pi, 121)[16:19]
     phi = np.column_stack([x, np.zeros(3), np.full(3, 3.0)])
     P = EXACT_PAPER     # the claims' lines use the paper's case exactly
@@ -530,3 +530,18 @@ def test_solve_line_searches_in_full_where_a_stretch_has_no_root():
         assert a.solutions == []
     assert [len(r.stable_solutions()) for r in line] == [1, 1, 1, 1, 0]
     assert 0 < line[3].stable_solutions()[0].V < 2e-4 and line[3].stable_solutions()[0].situation == "VIII"
+
+
+def test_solve_line_continues_from_what_its_full_search_finds():
+    """A stretch of small drifts (situation VIII) that the coarse grid misses everywhere and
+    solve's grid misses at the last two points: the full search finds the others, and
+    continuation from them reaches those two (a sweep after the full search)."""
+    eps, beta, Omega, k = 0.0414, 2.11, 0.644, 0.6
+    phis = [(1.42, p, 0.80) for p in np.linspace(0.42, 0.82, 9)]
+    alone = [av.solve(eps, beta, Omega, k, ph) for ph in phis]
+    assert [len(r.stable_solutions()) for r in alone] == [1] * 7 + [0, 0]
+    line = av.solve_line(eps, beta, Omega, k, phis)
+    V = [[s.V for s in r.stable_solutions()] for r in line]
+    assert all(len(v) == 1 for v in V) and all(r.stable_solutions()[0].situation == "VIII" for r in line)
+    assert [v[0] for v in V[:7]] == pytest.approx([r.stable_solutions()[0].V for r in alone[:7]], abs=1e-12)
+    assert np.all(np.diff([v[0] for v in V]) < 0) and V[-1][0] == pytest.approx(4.07e-4, abs=2e-6)

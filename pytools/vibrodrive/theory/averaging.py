@@ -360,14 +360,13 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
 
     A coarse global start grid for all points is solved in one vectorised Newton run; then
     each point is re-solved from its neighbours' roots (continuation, both directions,
-    repeated `sweeps` times or until nothing changes). With the default grid, a point
-    where Newton from some neighbour's root does not converge, or that has no root after a
-    sweep, also gets the full search of `solve` (its default start grid), once: a
-    neighbour's root lies next to a root of the point unless that root ends between them,
-    but Newton with its finite-difference Jacobian can stall beside a kink of the averaged
-    equations (where a module's motion changes kind) short of a root that other starts
-    reach, and the coarse grid misses small solutions (V ~ 1e-4) along whole stretches.
-    A given `grid` is used alone. Returns a list of AveragingResult.
+    repeated `sweeps` times or until nothing changes). With the default grid, a point that
+    continuation leaves without a root then gets the full search of `solve` (its default
+    start grid), and continuation goes on from what that finds: the coarse grid misses
+    small solutions (V ~ 1e-4) along whole stretches of a line, and Newton with its
+    finite-difference Jacobian can stall from a neighbour's root beside a kink of the
+    averaged equations (where a module's motion changes kind) short of a root that other
+    starts reach.  A given `grid` is used alone.  Returns a list of AveragingResult.
     """
     phi = np.atleast_2d(np.asarray(phi, float))
     e, b, O, kk, _ = np.broadcast_arrays(*(np.asarray(x, float) for x in (eps, beta, Omega, k)),
@@ -376,37 +375,34 @@ def solve_line(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None, swe
     vals = [validity(p) for p in plist]
     ok = [i for i, v in enumerate(vals) if np.isfinite(v["y10_max"]) and v["y10_max"] <= A_DIVERGE]
     roots = {i: np.zeros((0, 3)) for i in range(len(plist))}
-    stalled, searched = set(), set()
 
-    def run(X0, owner, seeded=False):
+    def run(X0, owner):
         X, nrm = _newton(X0, _P([plist[i] for i in owner], 1), bool(cm_oscillation))
         changed = False
         for i in set(owner.tolist()):
-            mine = owner == i
-            new = np.vstack([roots[i], X[mine & (nrm < 1e-9)]])
+            new = np.vstack([roots[i], X[(owner == i) & (nrm < 1e-9)]])
             new = _unique(new)
             changed |= len(new) > len(roots[i])
             roots[i] = new
-            if seeded and not (nrm[mine] < 1e-9).all():
-                stalled.add(i)
         return changed
+
+    def continuation():
+        for _ in range(sweeps):   # seed every point with its neighbours' roots
+            pairs = [(i, nb) for j, i in enumerate(ok) for nb in ok[max(j - 1, 0):j + 2] if nb != i]
+            seeds = [roots[nb] for i, nb in pairs if len(roots[nb])]
+            if not seeds or not run(np.vstack(seeds), np.array(
+                    [i for i, nb in pairs for _ in range(len(roots[nb]))])):
+                break
 
     if ok:   # coarse global search, all points in one vectorised Newton run
         X0 = [_starts(plist[i], vals[i]["y10_max"], **(grid or _COARSE)) for i in ok]
         run(np.vstack(X0), np.repeat(ok, len(X0[0])))
-    for _ in range(sweeps):   # continuation: seed every point with its neighbours' roots
-        pairs = [(i, nb) for j, i in enumerate(ok) for nb in ok[max(j - 1, 0):j + 2] if nb != i]
-        seeds = [roots[nb] for i, nb in pairs if len(roots[nb])]
-        changed = bool(seeds) and run(np.vstack(seeds), np.array(
-            [i for i, nb in pairs for _ in range(len(roots[nb]))]), seeded=True)
-        # the full search of solve where continuation did not converge or left no root
-        full = sorted({i for i in ok if i in stalled or not len(roots[i])} - searched) if grid is None else []
-        if full:
-            searched.update(full)
-            X0 = [_starts(plist[i], vals[i]["y10_max"], **_GRID) for i in full]
-            changed |= run(np.vstack(X0), np.repeat(full, len(X0[0])))
-        if not changed:
-            break
+    continuation()
+    full = [i for i in ok if not len(roots[i])] if grid is None else []
+    if full:   # solve's search where continuation left no root, and continuation from there
+        X0 = [_starts(plist[i], vals[i]["y10_max"], **_GRID) for i in full]
+        if run(np.vstack(X0), np.repeat(full, len(X0[0]))):
+            continuation()
     return [_finish(p, roots[i], np.zeros(len(roots[i])), vals[i], bool(cm_oscillation))
             for i, p in enumerate(plist)]
 
