@@ -156,8 +156,7 @@ EQUIVALENT: dict[str, str] = {
        for name in ("x__finish__mutmut_17", "x__finish__mutmut_38", "x__finish__mutmut_57", "x__finish__mutmut_65",
                     "x__finish__mutmut_75", "x__finish__mutmut_81", "x__finish__mutmut_92", "x__finish__mutmut_95",
                     "x__finish__mutmut_142", "x__newton__mutmut_45", "x__newton__mutmut_178",
-                    "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_61",
-                    "x_solve_line__mutmut_71")},
+                    "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_58")},
     **{f"vibrodrive.theory.averaging.{name}":
        "practically: _finish's duplicate test loosened or tightened where copies of one root agree to "
        "~1e-9 (they converged to |G| < 1e-9) and distinct roots differ by far more than 1e-6: it changes "
@@ -170,8 +169,12 @@ EQUIVALENT: dict[str, str] = {
        "practically: the continuation's `changed` is always true, so solve_line runs all its sweeps even "
        "when one changes nothing: those re-solve from the same converged roots, their copies are merged by "
        "_unique (1e-7) behind the rows already there and by _finish (1e-6), which keeps the first copy; "
-       "the points left to search in full (stalled - searched) are then empty"
-       for n in (54, 67)},
+       "after the full search, `continuation()` then runs again whenever that search ran (not only when "
+       "it found a root), which re-solves from the same roots likewise"
+       for n in (52, 64)},
+    "vibrodrive.theory.averaging.x_solve_line__mutmut_90":
+        "`return` for `break` in continuation(): the loop is the nested function's last statement, so "
+        "leaving the loop and returning from the function are the same",
 
     "vibrodrive.theory.averaging.x_solve__mutmut_8":
         "the early return at divergence taken only for an infinite |y10|max: for a finite |y10|max > 100 "
@@ -251,7 +254,9 @@ NOT_EQUIVALENT: dict[str, str] = {
         "|sin((phi10-phi30)/2)|, where at |y10|max ~ 100 the points beside it find their roots (a ~ 75) alone, "
         "and on a line in Omega only across Omega = 1, where the roots on either side differ in theta (4.02 "
         "below, 2.56 above at phi = (0.3, 1, 0), a ~ 21) and the original's seeds do not cross either; on 5 "
-        "other such lines no roots were found near Omega = 1",
+        "other such lines no roots were found near Omega = 1. Since solve_line gives a point that continuation "
+        "leaves without a root solve's full search (2026-12-15), a split chain costs a root only where that "
+        "search misses it too",
     **{f"vibrodrive.theory.averaging.x__starts__mutmut_{n}":
        "the start grid changed (a_ref floor, the order of the starts, their a or V spread): the same roots "
        "to the Newton tolerance (~1e-9) on every probe point; a test would have to pin the starts"
