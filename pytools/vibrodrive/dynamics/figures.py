@@ -6,6 +6,7 @@ stroboscopic sections.  Each is a command that recomputes its data:
     python -m vibrodrive.dynamics.figures basins [--n 21 --eta-max 2]
     python -m vibrodrive.dynamics.figures sections [--periods 400]
     python -m vibrodrive.dynamics.figures fold-search [--quick]
+    python -m vibrodrive.dynamics.figures period-search [--quick]   (= python -m vibrodrive.dynamics.period_search)
 
 results/ORBITS.md records what they find.
 """
@@ -28,6 +29,7 @@ from ..parameters import Dimensionless  # noqa: E402
 from .basins import basins  # noqa: E402
 from .continuation import Branch, arclength, bifurcation_over_Omega, follow  # noqa: E402
 from .orbits import shoot  # noqa: E402
+from .period_search import main as period_search_main  # noqa: E402
 from .poincare import section_from, section_from_rest  # noqa: E402
 
 
@@ -263,7 +265,7 @@ def fold_search_main(argv=None) -> int:
 
 
 COMMANDS = {"bifurcation": bifurcation_main, "basins": basins_main, "sections": sections_main,
-            "fold-search": fold_search_main}
+            "fold-search": fold_search_main, "period-search": period_search_main}
 
 
 def main(argv=None) -> int:
