@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from vibrodrive.dynamics.orbits import StroboscopicMap, shoot
+from vibrodrive.dynamics.orbits import StroboscopicMap, shoot, steady_state_shooting
 from vibrodrive.dynamics.period_search import multiplicity, settle
 from vibrodrive.parameters import Dimensionless
 
@@ -82,3 +82,17 @@ def test_multiplicity_tells_a_period_from_a_slowly_decaying_flip_oscillation():
     assert p is None and d[1] < 1e-3 * d[0]
     with pytest.raises(ValueError):
         multiplicity([q] * 4)
+
+
+def test_steady_state_shooting_reports_the_smallest_period(fmu):
+    """Here Newton for p = 1 fails from its starts, and p = 2 converges from the state after
+    12 time units: the orbit is the period-1 orbit (P(z) = z), so its period is T.
+    (Long settling, t_settle = 1e5, gives V_s = 24.3803035, 2e-7 from it.)"""
+    params = Dimensionless(Omega=2.06, beta=300.0, k=0.25, phi=(0.0, 2.1, 4.2))
+    twice = shoot(params, periods=2, fmu=fmu, stable_only=True, tolerance=1e-8)
+    assert twice.converged and twice.stable and twice.periods == 2
+    assert np.abs(StroboscopicMap(params, fmu=fmu)(twice.z).z - twice.z).max() < 1e-6
+    res = steady_state_shooting(params, fmu=fmu)
+    assert res.method == "shooting" and res.orbit["periods"] == 1 and "period 1T" in res.message
+    assert res.orbit["stable"] and res.orbit["residual"] <= 1e-9
+    assert res.V == pytest.approx(twice.V, abs=1e-7)

@@ -924,12 +924,37 @@ def shoot(params: Dimensionless, z0=None, periods: int = 1, tol: float = 1e-9, m
         jacobian="fmu" if pmap.sensitivities else "linear flow", _exact=exact)
 
 
+def smallest_period(orbit: PeriodicOrbit, tolerance: float = 1e-10, fmu=None) -> PeriodicOrbit:
+    """The orbit shot again with the smallest period q T, q a divisor of its p, whose
+    Newton from orbit.z converges to a stable orbit at orbit.z (else the orbit itself).
+
+    A fixed point of P is one of P^p too: when Newton fails for p = 1 from its starts but
+    converges for p = 2, the orbit found is (in this model always, see
+    dynamics.period_search) the period-1 orbit, and its period is T, not 2 T."""
+    p, z = orbit.periods, orbit.z
+    near = 1e-6 * max(1.0, float(np.abs(z).max()))
+    for q in range(1, p):
+        if p % q:
+            continue
+        try:
+            o = shoot(orbit.params, z0=z, periods=q, tolerance=tolerance, fmu=fmu, settle_starts=(),
+                      stable_only=True)
+        except (RuntimeError, np.linalg.LinAlgError):
+            continue
+        if o.converged and o.stable and np.abs(o.z - z).max() <= near:
+            o.evaluations += orbit.evaluations
+            o.start = f"{orbit.start}, shot with period {p}T"
+            return o
+    return orbit
+
+
 def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
                           tolerance: float = 1e-8, converge_rtol: float = 1e-3,
                           converge_atol: float = 1e-5, fmu=None, max_multiplicity: int = 4,
                           detail: bool = False):
     """simulation.SteadyState of the stable periodic orbit of the smallest period pT,
-    p = 1, 2, ..., max_multiplicity (each tried only if the lower ones gave no stable one).
+    p = 1, 2, ..., max_multiplicity (each tried only if the lower ones gave no stable one;
+    an orbit found with p > 1 is reported with its own smallest period, `smallest_period`).
 
     The FMU runs at the settling run's tolerance (over one period its error in V_s is
     about 1e-8 at the default 1e-8; tests hold it to 1e-6 of long settling).  When no
@@ -948,6 +973,7 @@ def steady_state_shooting(params, t_settle: float = 1500.0, periods: int = 20,
             why.append(f"period {p}T: {e}")
             continue
         if orbit.converged and orbit.stable:
+            orbit = smallest_period(orbit, tolerance=tolerance, fmu=fmu)
             T = orbit.periods * nondim.period
             return SteadyState(
                 V=orbit.V, stuck_fraction=orbit.stuck_fraction, switches=int(sum(orbit.switches)),
