@@ -148,7 +148,8 @@ def search_point(params: Dimensionless, fmu, rng, max_periods: int = 3000) -> di
            "phi": list(params.phi)}
     try:
         o1 = shoot(params, periods=1, fmu=fmu, stable_only=True)
-        row.update(p1_converged=o1.converged, p1_stable=o1.stable, p1_V=o1.V,
+        # stable only if converged: `stable` of a failed Newton is that of its last iterate
+        row.update(p1_converged=o1.converged, p1_stable=bool(o1.converged and o1.stable), p1_V=o1.V,
                    p1_max_mu=float(np.abs(o1.multipliers).max()),
                    p1_max_sv=float(np.linalg.svd(o1.monodromy, compute_uv=False).max()))
     except (RuntimeError, np.linalg.LinAlgError) as e:
@@ -239,6 +240,17 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
                                                    if b["points"])
     tracked = [r for r in rows if r.get("to_p1")] or [{"to_p1": [1.0, 1.0, float("nan")]}]
     unsettled_tracked = [r for r in rows if r.get("to_p1") and r["settle_multiplicity"] is None and r["to_p1"][0] > 0]
+    unsettled = [r for r in rows if r["settle_multiplicity"] is None]
+    is_slow = [r for r in unsettled if r["p1_stable"] and r.get("to_p1") and r["to_p1"][1] < r["to_p1"][0]]
+    slow = len(is_slow)
+    k0 = sum(1 for r in unsettled if r not in is_slow and r["k"] == 0)
+    at_res = [r for r in unsettled if r not in is_slow and r["k"] > 0
+              and min(abs(r["Omega"] - 1), abs(r["Omega"] - math.sqrt(3))) < 1e-12]
+    res = len(at_res)
+    others = [r for r in unsettled if r not in is_slow and r["k"] > 0 and r not in at_res]
+    other = len(others)
+    neutral = sum(1 for r in rows if r["p1_converged"] and r.get("p1_max_mu", 0) >= 1 - 1e-9)
+    rest = sum(1 for r in rows if r["p1_converged"] and r.get("p1_max_mu", 0) >= 1 - 1e-9 and r["p1_V"] == 0)
     far = [r for r in rows if r["p1_stable"] and r["settle_multiplicity"] == 1 and r.get("settled_minus_p1", 0) > 1e-6]
     lines = [
         "# Search for stable periodic orbits of period 2T, 3T, 4T (issue 9)", "",
@@ -305,6 +317,18 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
         "  Each of them has a stable period-1 orbit: "
         f"{sum(1 for r in near2 if r['p1_stable'])} of {len(near2)}.",
         f"- Settled to period 1 away from the shot period-1 orbit (> 1e-6): {len(far)}.",
+        "- Not settled, by kind:",
+        f"  - a stable period-1 orbit q, and the distance to q fell (slow convergence, |mu| near 1): {slow};",
+        f"  - k = 0, where sliding forward is frictionless and orbits come in neutral families: {k0};",
+        f"  - Omega exactly at a resonance 1 or sqrt(3), where the relative motion grows without bound: {res};",
+        f"  - other: {other}. Of these, {sum(1 for r in others if r['k'] <= 0.12)} have k <= 0.12 (forward sliding"
+        f" nearly frictionless) and {sum(1 for r in others if r['k'] > 0.12 and r['beta'] >= 100)} have beta >= 100",
+        "    near a resonance (Newton failed for p = 1 on a large orbit, and the state is still spinning up);",
+        f"    {sum(1 for r in others if r['k'] > 0.12 and r['beta'] < 100)} are neither. The multiplier modulus at their last",
+        f"    Newton iterate is at least {min(r.get('p1_max_mu', 1) for r in others) if others else float('nan'):.4f}.",
+        f"- Neutral period-1 orbits (converged, max |mu| >= 1 - 1e-9): {neutral}. These include the state",
+        "  at rest below the stick threshold (z = 0): any small stretch stays, so the stretches have",
+        f"  multiplier 1 ({rest} points with V_s = 0).",
         f"- Distance ||z_n - q|| to the shot period-1 orbit q along the settling runs ({len(tracked)} runs):",
         f"  its largest rise over one period anywhere is {max(r['to_p1'][2] for r in tracked):.1e}. A",
         "  nonexpansive map allows none; the rise is the FMU's error. In the runs that did not settle",
@@ -328,8 +352,12 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
                   f"branches that reached their far end: {sum(b['complete'] for b in branches)} of {nb}."]
     lines += ["", "## Consequence for the code", "",
               "`steady_state_shooting` tries p = 2, 3, 4 only after p = 1 gave no stable orbit. A stable",
-              "orbit it then finds can only be the period-1 orbit found again as a fixed point of P^p,",
-              "but it is reported as \"period pT\" and does not check P(z) against z. The loop",
+              "orbit it then finds can only be the period-1 orbit, found again as a fixed point of P^p.",
+              "It used to report that orbit as \"period pT\". Example: Omega = 2.06, beta = 300, k = 0.25,",
+              "phi = (0, 2.1, 4.2). There Newton for p = 1 fails from all its starts, and p = 2 converges",
+              "from 12 time units of settling. It now shoots again with each divisor of p from the orbit's z",
+              "(`orbits.smallest_period`) and reports period 1T, V_s = 24.3803033. Long settling",
+              "(t_settle = 1e5) gives 24.3803035 (`tests/test_period_multiplicity.py`). So the p >= 2 loop",
               "only helps when Newton fails for p = 1."]
     return "\n".join(lines) + "\n"
 
@@ -342,7 +370,13 @@ def main(argv=None) -> int:
     ap.add_argument("--no-branches", action="store_true")
     ap.add_argument("--out", type=Path, default=Path("results/period_search.md"))
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--summary-only", action="store_true", help="rewrite the .md from the .json beside it")
     args = ap.parse_args(argv)
+    if args.summary_only:
+        data = json.loads(args.out.with_suffix(".json").read_text())
+        args.out.write_text(_summary(data["points"], data["branches"], data.get("seconds", 0.0),
+                                     data.get("command", "")))
+        return 0
     command = "python -m vibrodrive.dynamics.period_search " + " ".join(argv if argv is not None else sys.argv[1:])
     t0 = time.time()
     fmu = driver()
@@ -368,7 +402,8 @@ def main(argv=None) -> int:
     seconds = time.time() - t0
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(_summary(rows, branches, seconds, command))
-    args.out.with_suffix(".json").write_text(json.dumps({"points": rows, "branches": branches}, indent=1, default=float))
+    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "seconds": seconds,
+                                                         "points": rows, "branches": branches}, separators=(",", ":"), default=float))
     print(args.out)
     return 0
 
