@@ -316,7 +316,12 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
         "  These are slowly decaying oscillations with a multiplier near -1, not period-2 orbits.",
         "  Each of them has a stable period-1 orbit: "
         f"{sum(1 for r in near2 if r['p1_stable'])} of {len(near2)}.",
-        f"- Settled to period 1 away from the shot period-1 orbit (> 1e-6): {len(far)}.",
+        f"- Settled to period 1 away from the shot period-1 orbit (> 1e-6): {len(far)}"
+        + ("." if not far else
+           f", {sum(1 for r in far if abs(r['p1_V']) < 1e-9 and r['settle_distances'][0] == 0)} of them at rest"
+           " (settled z = 0, V_s = 0). There the fixed points of P form a segment of stuck states with small"
+           " stretches, as the convexity says. The shot orbit is its end, where modules slip for a"
+           " moment, and its multipliers (below 1) are one-sided."),
         "- Not settled, by kind:",
         f"  - a stable period-1 orbit q, and the distance to q fell (slow convergence, |mu| near 1): {slow};",
         f"  - k = 0, where sliding forward is frictionless and orbits come in neutral families: {k0};",
@@ -362,6 +367,17 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _rounded(x):
+    """Floats to 10 significant digits (the JSON's size), recursively."""
+    if isinstance(x, float):
+        return float(f"{x:.10g}")
+    if isinstance(x, dict):
+        return {k: _rounded(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_rounded(v) for v in x]
+    return x
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="search for stable periodic orbits of period 2T, 3T, 4T")
     ap.add_argument("--random", type=int, default=600, help="random points over the whole parameter space")
@@ -402,8 +418,8 @@ def main(argv=None) -> int:
     seconds = time.time() - t0
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(_summary(rows, branches, seconds, command))
-    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "seconds": seconds,
-                                                         "points": rows, "branches": branches}, separators=(",", ":"), default=float))
+    args.out.with_suffix(".json").write_text(json.dumps(_rounded({"command": command, "seconds": seconds,
+                                                                 "points": rows, "branches": branches}), separators=(",", ":"), default=float))
     print(args.out)
     return 0
 
