@@ -251,6 +251,8 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
     other = len(others)
     neutral = sum(1 for r in rows if r["p1_converged"] and r.get("p1_max_mu", 0) >= 1 - 1e-9)
     rest = sum(1 for r in rows if r["p1_converged"] and r.get("p1_max_mu", 0) >= 1 - 1e-9 and r["p1_V"] == 0)
+    fall = float(np.exp(np.mean([np.log(r["to_p1"][0] / max(r["to_p1"][1], 1e-300)) for r in unsettled_tracked]))
+                 if unsettled_tracked else math.nan)
     far = [r for r in rows if r["p1_stable"] and r["settle_multiplicity"] == 1 and r.get("settled_minus_p1", 0) > 1e-6]
     lines = [
         "# Search for stable periodic orbits of period 2T, 3T, 4T (issue 9)", "",
@@ -310,8 +312,9 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
         f"of a monodromy matrix: {max(sv):.12f}. Points with |mu| > 1 + 1e-9: "
         f"{sum(m > 1 + 1e-9 for m in mu)}.",
         f"- Largest expansion ratio of the map: {max(ratio):.12f} (bound 1). Median: {np.median(ratio):.4f}.",
-        f"- Settled multiplicity (points): " + ", ".join(f"{'not settled in 3000 periods' if k is None else f'p = {k}'}: {v}"
-                                                         for k, v in sorted(mult.items(), key=lambda kv: (kv[0] is None, kv[0] or 0))) + ".",
+        "- Settled multiplicity (points): " + ", ".join(
+            f"{'not settled in 3000 periods' if k is None else f'p = {k}'}: {v}"
+            for k, v in sorted(mult.items(), key=lambda kv: (kv[0] is None, kv[0] or 0))) + ".",
         f"- Unsettled points that look like period 2 (|z_n - z_(n-2)| < 1e-2 |z_n - z_(n-1)|): {len(near2)}.",
         "  These are slowly decaying oscillations with a multiplier near -1, not period-2 orbits.",
         "  Each of them has a stable period-1 orbit: "
@@ -338,7 +341,7 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
         f"  its largest rise over one period anywhere is {max(r['to_p1'][2] for r in tracked):.1e}. A",
         "  nonexpansive map allows none; the rise is the FMU's error. In the runs that did not settle",
         "  it fell on average by a factor",
-        f"  {np.exp(np.mean([np.log(r['to_p1'][0] / max(r['to_p1'][1], 1e-300)) for r in unsettled_tracked])) if unsettled_tracked else float('nan'):.3g}"
+        f"  {fall:.3g}"
         f" ({len(unsettled_tracked)} runs). These runs converge slowly to q.",
         f"- shoot(periods=p >= 2) attempts: {len(higher)}. Converged and stable: {len(stable_higher)}. "
         f"Stable with P(z) != z (> 1e-6): {len(genuine)}.",
@@ -352,7 +355,8 @@ def _summary(rows: list, branches: list, seconds: float, command: str) -> str:
                   f"{nb} pseudo-arclength branches over Omega in {BRANCH_BOUNDS} (full run: beta {BRANCH_BETAS}, "
                   f"k {BRANCH_KS}, phi {BRANCH_PHIS}), {sum(b['points'] for b in branches)} orbits:",
                   f"- largest |mu| {max(b['max_abs_multiplier'] for b in branches if b['points']):.12f}, "
-                  f"closest approach of a multiplier to -1: {min(b['min_distance_to_minus_1'] for b in branches if b['points']):.3g};",
+                  "closest approach of a multiplier to -1: "
+                  f"{min(b['min_distance_to_minus_1'] for b in branches if b['points']):.3g};",
                   f"- flips labelled: {sum(b['flips'] for b in branches)}; folds: {sum(b['folds'] for b in branches)}; "
                   f"branches that reached their far end: {sum(b['complete'] for b in branches)} of {nb}."]
     lines += ["", "## Consequence for the code", "",
@@ -418,8 +422,8 @@ def main(argv=None) -> int:
     seconds = time.time() - t0
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(_summary(rows, branches, seconds, command))
-    args.out.with_suffix(".json").write_text(json.dumps(_rounded({"command": command, "seconds": seconds,
-                                                                 "points": rows, "branches": branches}), separators=(",", ":"), default=float))
+    data = _rounded({"command": command, "seconds": seconds, "points": rows, "branches": branches})
+    args.out.with_suffix(".json").write_text(json.dumps(data, separators=(",", ":"), default=float))
     print(args.out)
     return 0
 
