@@ -187,3 +187,12 @@ def test_newton_does_not_end_on_a_loose_evaluation(fmu):
     assert ok and it == 0 and val.tolerance is None
     assert pmap.evaluations == 2
     assert np.array_equal(val.z, pmap(orbit.z).z)
+
+
+def test_an_orbit_newton_did_not_converge_is_not_called_stable(fmu):
+    """Stopped after one Newton step from the settling start, the point is no orbit: its
+    multipliers (inside the circle there) must not make it 'stable'."""
+    orbit = shoot(PURE_SLIP, fmu=fmu, max_iter=1, settle_starts=(12.0,))
+    assert not orbit.converged and orbit.residual > 1e-6
+    assert np.abs(orbit.multipliers).max() < 1.0 and not orbit.stable
+    assert orbit.to_dict(detail=False)["stable"] is False

@@ -658,11 +658,13 @@ class PeriodicOrbit:
 
     @property
     def stable(self) -> bool:
-        """Asymptotically stable: every multiplier inside the unit circle by more than
-        round-off (a multiplier 1 is neutral, e.g. k = 0 with all modules sliding forward
-        frictionless: a family of orbits with any V), and no grazing switch."""
-        return bool(len(self.multipliers) and np.abs(self.multipliers).max() < 1.0 - NEUTRAL
-                    and not self.grazing)
+        """Asymptotically stable: a converged orbit (the multipliers of a point Newton did
+        not bring to a fixed point say nothing about an orbit) with every multiplier inside
+        the unit circle by more than round-off (a multiplier 1 is neutral, e.g. k = 0 with
+        all modules sliding forward frictionless: a family of orbits with any V), and no
+        grazing switch."""
+        return bool(self.converged and len(self.multipliers)
+                    and np.abs(self.multipliers).max() < 1.0 - NEUTRAL and not self.grazing)
 
     @property
     def V_s(self) -> float:
