@@ -180,7 +180,8 @@ def test_cvode_window_agrees_with_co_simulation(fmu):
     assert me.V == pytest.approx(cs.V, abs=1e-6) and me.V_halves == pytest.approx(cs.V_halves, abs=1e-6)
     assert me.stuck_fraction == pytest.approx(cs.stuck_fraction, abs=1e-5)
     assert me.switches_per_module == cs.switches_per_module and me.switches == cs.switches
-    assert me.converged and cs.converged and me.V_mps is None and me.V_early is None
+    assert me.converged and cs.converged and me.V_mps is None
+    assert me.V_early == pytest.approx(cs.V_early, abs=1e-6)     # the same early window, too
 
 
 def test_cvode_window_refuses_a_wrong_number_of_phases():
@@ -228,3 +229,17 @@ def test_sample_refuses_what_is_no_parameter_set():
     with pytest.raises(TypeError) as e:
         sim.sample({"k": 0.25}, [0.0], fmu=FakeDriver())
     assert str(e.value) == "expected Dimensionless or Dimensional parameters, got dict"
+
+
+def test_cvode_window_is_judged_by_the_early_window_too(fmu):
+    """At the optimum after 800 time units the window's halves agree within the bound
+    (1.6e-4 apart) while V still rises by 0.01 since t = 400: steady_state says not
+    converged, and the Model Exchange measurement must say so too (it judged by the
+    halves alone)."""
+    p = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))
+    cs = sim.steady_state(p, t_settle=800.0, fmu=fmu)
+    me = sim.steady_state_model_exchange(p, t_settle=800.0, rtol=1e-7)
+    for r in (cs, me):
+        assert abs(r.V_halves[0] - r.V_halves[1]) <= sim.CONVERGE_RTOL * abs(r.V) + sim.CONVERGE_ATOL
+        assert r.V - r.V_early > 5e-3 and not r.converged
+    assert me.V_early == pytest.approx(cs.V_early, abs=1e-4)

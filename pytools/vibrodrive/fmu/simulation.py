@@ -185,8 +185,10 @@ def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0,
                                 fmu_path=None) -> SteadyState:
     """The same measurement through the FMU's Model Exchange interface, integrated
     by fmpy with SUNDIALS CVode: an independent integrator and event loop, used to
-    cross-check the co-simulation solver."""
+    cross-check the co-simulation solver.  Converged by the same rule as steady_state:
+    the halves of the window, and the early window after t_settle/2."""
     times = averaging_window(params.period, t_settle, periods)
+    early_t = early_window(params.period, t_settle, periods)
     path = str(fmu_path or default_fmu_path())
     check_chain(params, chain_length(read_model_description(path)))
     outputs = steady_outputs(params.n_modules)
@@ -196,7 +198,8 @@ def steady_state_model_exchange(params: Dimensionless, t_settle: float = 1500.0,
                           output=outputs)
     # the window's times are on the output grid; interp only absorbs rounding of the grid times
     samples = [[np.interp(t, result["time"], result[name]) for name in outputs] for t in times]
-    return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol)
+    early_X = [float(np.interp(t, result["time"], result[outputs[0]])) for t in early_t]
+    return _window_result((times, 1.0), samples, 1.0, converge_rtol, converge_atol, early=(early_t, early_X))
 
 
 def sample_window(params, t_settle: float, periods: int, samples_per_period: int, outputs=None,
