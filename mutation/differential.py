@@ -9,6 +9,11 @@ argument is still to be made: probes are not a proof); one whose results differ 
 where a test can kill it.
 
     python mutation/differential.py /work/wt/mutmut-averaging [NAME ...]
+    python mutation/differential.py /work/wt/mutmut-averaging --resonance-lines 300 NAME
+
+--resonance-lines N: instead of the fixed probes, solve_line on N random lines through the
+band around the primary resonance where |y10|max > A_DIVERGE (`resonance_lines`), where
+points beyond the divergence bound lie between points with roots.
 """
 from __future__ import annotations
 
@@ -53,6 +58,31 @@ def probes():
     return out
 
 
+def resonance_lines(n: int, seed: int = 3):
+    """(label, call) pairs: solve_line on n random 21-point lines through the band around
+    the primary resonance where |y10|max > A_DIVERGE (half-width b = sqrt2 eps beta / 200
+    in Omega for phases pi apart): over Omega in 1 +- 3 b, or over a phase at Omega = 1 + b,
+    where the band is entered and left as the phases turn."""
+    from vibrodrive.theory import averaging as av
+    rng = np.random.default_rng(seed)
+    out = []
+    for j in range(n):
+        eps, beta, k = float(rng.uniform(0.005, 0.05)), float(rng.uniform(2, 12)), float(rng.uniform(0, 1))
+        phi0 = rng.uniform(0, 2 * np.pi, 3)
+        b = math.sqrt(2) * eps * beta / 200
+        kind, m = int(rng.integers(0, 2)), 21
+        phis = np.tile(phi0, (m, 1))
+        if kind == 0:
+            Om = 1 + np.linspace(-3 * b, 3 * b, m)
+        else:
+            Om = np.full(m, 1 + b)
+            phis[:, int(rng.integers(0, 3))] += np.linspace(0, 2 * np.pi, m)
+        out.append((f"resonance line {j} ({eps:.4f}, {beta:.3f}, k={k:.3f}, kind {kind})",
+                    lambda eps=eps, beta=beta, Om=Om, k=k, phis=phis:
+                    [r.to_dict() for r in av.solve_line(eps, beta, Om, k, phis)]))
+    return out
+
+
 def flatten(x):
     if isinstance(x, dict):
         return [v for key in sorted(x) for v in [key] + flatten(x[key])]
@@ -92,11 +122,14 @@ def main(argv=None) -> int:
     tree = Path(argv[0]).resolve()
     sys.path.insert(0, str(tree / "mutants" / "src"))
     names = argv[1:]
+    lines = None
+    if names[:1] == ["--resonance-lines"]:
+        lines, names = int(names[1]), names[2:]
     if not names:
         meta = json.loads((tree / "mutants/src/vibrodrive/theory/averaging.py.meta").read_text())
         names = sorted(k for k, v in meta["exit_code_by_key"].items() if v == 0)
     os.environ["MUTANT_UNDER_TEST"] = ""
-    calls = probes()
+    calls = probes() if lines is None else resonance_lines(lines)
     base = run(calls)
     for name in names:
         os.environ["MUTANT_UNDER_TEST"] = name

@@ -241,38 +241,6 @@ EQUIVALENT: dict[str, str] = {
 
 
 NOT_EQUIVALENT: dict[str, str] = {
-    "vibrodrive.theory.averaging.x__finish__mutmut_18":
-        "candidate roots filtered at residual < 1 instead of < 1e-9 before the |fbar| <= 1e-7 check: a start "
-        "that stalled within ~1e-7 of a root is then listed as a solution (to 1e-7) instead of dropped; "
-        "identical wherever some start converges to each root, as on every probe",
-    "vibrodrive.theory.averaging.x_solve_line__mutmut_26":
-        "points with a finite |y10|max > 100 join the continuation: they are still reported diverged, so a "
-        "neighbour's result changes only (a) where their roots seed a root the neighbour's own starts and "
-        "seeds miss (the mutant finds more: a test would pin the library's miss) or (b) where a root-less one "
-        "splits the chain between two points that seed each other in one hop. (b) needs |y10|max to rise above "
-        "100 and fall back between two points with roots: on a line in phi10 only at the peak of "
-        "|sin((phi10-phi30)/2)|, where at |y10|max ~ 100 the points beside it find their roots (a ~ 75) alone, "
-        "and on a line in Omega only across Omega = 1, where the roots on either side differ in theta (4.02 "
-        "below, 2.56 above at phi = (0.3, 1, 0), a ~ 21) and the original's seeds do not cross either; on 5 "
-        "other such lines no roots were found near Omega = 1. Since solve_line gives a point that continuation "
-        "leaves without a root solve's full search (2026-12-15), a split chain costs a root only where that "
-        "search misses it too",
-    **{f"vibrodrive.theory.averaging.x__starts__mutmut_{n}":
-       "the start grid changed (a_ref floor, the order of the starts, their a or V spread): the same roots "
-       "to the Newton tolerance (~1e-9) on every probe point; a test would have to pin the starts"
-       for n in (10, 28, 31, 33)},
-    "vibrodrive.theory.averaging.x__finish__mutmut_74":
-        "the theta wrap taken modulo 3 pi: copies of one root found at theta just above 0 and just below "
-        "2 pi are listed twice; needs a root within 1e-6 of theta = 0, not found on the probes",
-    "vibrodrive.theory.averaging.x__finish__mutmut_77":
-        "`break` for `continue` at the first duplicate: the roots after it are lost; changes a result only "
-        "at a point with two or more distinct roots, none found (300 random parameter sets)",
-    **{f"vibrodrive.theory.averaging.x__finish__mutmut_{n}":
-       "the divergence flag no longer raised by a root with a > 100 (only by |y10|max): such roots are then "
-       "dropped silently instead of the result being 'diverged'; no probe point has a root beyond a = 100 "
-       "while |y10|max <= 100"
-       for n in (79, 80, 84, 85)},
-    "vibrodrive.theory.averaging.x__unique__mutmut_3":
-        "the dedup key divided by 1e7 merges every root of a point into one row: solve_line then keeps one "
-        "root a point; no point with two distinct roots was found (300 random parameter sets) to test it on",
+    # empty since 2026-12-15: every mutant mutmut did not kill is argued equivalent above
+    # (the reasons once given here went with the tests that killed those mutants)
 }

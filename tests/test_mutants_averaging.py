@@ -96,3 +96,24 @@ def test_continuation_fills_a_line_from_its_far_end():
         for ph, r in zip(order, line):
             (s,) = av.solve(**PAPER, k=0.25, phi=ph).stable_solutions()
             assert [x.V for x in r.stable_solutions()] == [pytest.approx(s.V, abs=1e-8)]
+
+
+def test_continuation_reaches_across_a_point_beyond_the_divergence_bound():
+    """A phase line just above the primary resonance, where |y10|max climbs through
+    A_DIVERGE = 100 at one point: that point is diverged (no solution reported) and is
+    left out of the chain, so its two neighbours seed each other and the stable large
+    drift V = 52.8 (a root solve's own grid misses there) is carried across to it.  With
+    the diverged point inside the chain, its neighbour would get nothing."""
+    eps, beta, k = 0.03461176316070147, 6.136581630551018, 0.1805358663874217
+    b = math.sqrt(2) * eps * beta / 200
+    x = 5.8374008465223675 + np.linspace(0, 2 * np.pi, 21)[14:]     # phi30 turns
+    phis = [(1.3575436155226344, 0.8717399572811041, xi) for xi in x]
+    line = av.solve_line(eps, beta, 1 + b, k, phis)
+    assert [r.diverged for r in line] == [False, False, True, False, False, False, False]
+    assert av.validity(av._as_params((eps, beta, 1 + b, k, phis[2])))["y10_max"] > av.A_DIVERGE
+    assert av.solve(eps, beta, 1 + b, k, phis[1]).solutions == []
+    (s,) = line[1].solutions
+    assert s.stable and s.V == pytest.approx(52.795, abs=1e-3)
+    assert np.abs(av.fbar(s.a, s.theta, s.V, line[1].params)).max() < 1e-7
+    # found from the far end (41.6 at the last point) and carried point by point
+    assert [len(r.solutions) for r in line] == [0, 1, 0, 1, 1, 1, 1]
