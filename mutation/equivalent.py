@@ -140,6 +140,10 @@ EQUIVALENT: dict[str, str] = {
         "the solution loop filters on theta <= 100 (always true, theta is reduced mod 2 pi) instead of "
         "a <= 100: when some a > 100 the result is diverged and its solutions are cleared, otherwise every "
         "a is <= 100 and both filters keep all",
+    "vibrodrive.theory.averaging.x__finish__mutmut_117":
+        "the rho function averaging_batch passes is ignored and each solution's rho_i recomputed by "
+        "velocity_coefficients: solve_points' rho_i are those of velocity_coefficients bit for bit (its "
+        "contract, tested in test_averaging_points and test_mutation_kills), so only the time differs",
     "vibrodrive.theory.averaging.x__finish__mutmut_97":
         "the eigenvalues function averaging_batch passes is ignored and each Jacobian recomputed: "
         "solve_points' eigenvalues are those of jacobian bit for bit (its contract, tested in "
@@ -155,15 +159,14 @@ EQUIVALENT: dict[str, str] = {
        "exactly 100, V exactly equal to rho_i, a difference of exactly 1e-6)"
        for name in ("x__finish__mutmut_17", "x__finish__mutmut_38", "x__finish__mutmut_57", "x__finish__mutmut_65",
                     "x__finish__mutmut_75", "x__finish__mutmut_81", "x__finish__mutmut_92", "x__finish__mutmut_95",
-                    "x__finish__mutmut_142", "x__newton__mutmut_45", "x__newton__mutmut_178",
+                    "x__finish__mutmut_145", "x__newton__mutmut_45", "x__newton__mutmut_178",
                     "x__newton__mutmut_183", "x_solve_line__mutmut_32", "x_solve_line__mutmut_58")},
     **{f"vibrodrive.theory.averaging.{name}":
        "practically: _finish's duplicate test loosened or tightened where copies of one root agree to "
        "~1e-9 (they converged to |G| < 1e-9) and distinct roots differ by far more than 1e-6: it changes "
        "the result only for two distinct roots of one point agreeing in a, theta or V to the loosened bound"
-       for name in ("x__finish__mutmut_52", "x__finish__mutmut_53", "x__finish__mutmut_58",
-                    "x__finish__mutmut_59", "x__finish__mutmut_61", "x__finish__mutmut_66",
-                    "x__finish__mutmut_76")},
+       for name in ("x__finish__mutmut_53", "x__finish__mutmut_59", "x__finish__mutmut_61",
+                    "x__finish__mutmut_66", "x__finish__mutmut_76")},
 
     **{f"vibrodrive.theory.averaging.x_solve_line__mutmut_{n}":
        "practically: the continuation's `changed` is always true, so solve_line runs all its sweeps even "
@@ -193,13 +196,13 @@ EQUIVALENT: dict[str, str] = {
        "practically: a comparison made inclusive (or exclusive) at a tolerance edge - it differs only for a "
        "value exactly on the edge to the bit (|y10|max exactly 100, V exactly -rho_i, the largest real part "
        "of the eigenvalues exactly -1e-7 max(1, |ev|))"
-       for name in ("x_solve__mutmut_15", "x__finish__mutmut_147", "x__finish__mutmut_153")},
+       for name in ("x_solve__mutmut_15", "x__finish__mutmut_150", "x__finish__mutmut_156")},
     **{f"vibrodrive.theory.averaging.x__finish__mutmut_{n}":
        "practically: the stability margin -1e-7 max(1, |ev|) scaled differently (-1e-7 / max(1, |ev|), "
        "-1e-7 max(2, |ev|)): a solution's verdict changes only if its largest real part lies between the two "
        "margins, within 2e-7 of zero - a centre up to the Jacobian's differencing error, reported not stable "
        "either way"
-       for n in (154, 161)},
+       for n in (157, 164)},
     "vibrodrive.analysis.stickslip.x_switching_pattern__mutmut_11":
         "without an x column the direction of a slide from rest and back is read from t / 0 instead of t * 0: "
         "for the times of a frame (>= 0: runs start from rest at 0 and never go back) t / 0 is nan at 0 and "

@@ -279,10 +279,12 @@ def _unique(X):
     return X[np.sort(np.unique(key, axis=0, return_index=True)[1])]
 
 
-def _finish(p: Dimensionless, X, nrm, val, cm: bool, eigenvalues=None, filtered=None) -> AveragingResult:
+def _finish(p: Dimensionless, X, nrm, val, cm: bool, eigenvalues=None, filtered=None,
+            rho=None) -> AveragingResult:
     """Filter converged roots, deduplicate, classify; build the result.
-    eigenvalues: optional function (a, theta, V) -> eigenvalues, and filtered: the rows
-    of X that pass the filter below (averaging_batch.solve_points computes both for many
+    eigenvalues, rho: optional functions (a, theta, V) -> the eigenvalues of the stability
+    Jacobian, -> rho_i (the amplitudes of velocity_coefficients); filtered: the rows of X
+    that pass the filter below (averaging_batch.solve_points computes all three for many
     points at once)."""
     res = AveragingResult(p, [], False, val, cm_oscillation=cm)
     sols = []
@@ -301,14 +303,13 @@ def _finish(p: Dimensionless, X, nrm, val, cm: bool, eigenvalues=None, filtered=
     res.diverged = bool(big) or not np.isfinite(val["y10_max"]) or val["y10_max"] > A_DIVERGE
     for a, th, V in sorted(s for s in sols if s[0] <= A_DIVERGE):
         ev = eigenvalues(a, th, V) if eigenvalues else np.linalg.eigvals(jacobian(a, th, V, p, cm_oscillation=cm))
-        C, S = velocity_coefficients(a, th, p.eps, p.beta, p.Omega, p.phi, cm)
-        rho = np.hypot(C, S)
-        mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho)
+        r_i = rho(a, th, V) if rho else np.hypot(*velocity_coefficients(a, th, p.eps, p.beta, p.Omega, p.phi, cm))
+        mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in r_i)
         # asymptotic stability; a centre (Re = 0, e.g. modules 1 and 3 never reversing, so
         # f_a, f_theta see no friction) is reported as not stable
         stable = bool(ev.real.max() < -1e-7 * max(1.0, np.abs(ev).max()))
         res.solutions.append(Solution(V, a, th, ev, stable,
-                                      tuple(float(r) for r in rho), mod))
+                                      tuple(float(r) for r in r_i), mod))
     res.valid = bool(val["conditions_21"] and not res.diverged)
     if res.diverged:
         res.solutions = []

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..parameters import Dimensionless, ParameterError
-from .averaging import _GRID, SQ2, A_DIVERGE, AveragingResult, Solution, _finish, validity
+from .averaging import _GRID, SQ2, A_DIVERGE, _finish, validity
 
 _LAM = np.array([1.0, 0.5, 0.2, 0.05])[:, None]   # the damping steps of averaging._newton
 _S3 = 3 * SQ2
@@ -366,33 +366,21 @@ def solve_points(eps, beta, Omega, k, phi, *, cm_oscillation=False, grid=None) -
         bounds = np.searchsorted(group[rows], np.arange(len(ok) + 1))
         for g, i in enumerate(ok):
             q = slice(bounds[g], bounds[g + 1])
-            roots[i] = (c[q], x[q].tolist(), ev[q], rho[q].tolist())
+            # keyed by (a, theta, V) as _finish computes them from the filtered rows
+            keys = [(float(np.exp(r[0])), float(r[1] % (2 * np.pi)), float(r[2])) for r in c[q]]
+            roots[i] = (c[q], dict(zip(keys, ev[q])), dict(zip(keys, rho[q].tolist())))
     out = []
     for i, p in enumerate(plist):
-        c, sols, ev, rho = roots.get(i, (np.zeros((0, 3)), [], None, None))
-        if not sols or max(s[0] for s in sols) > A_DIVERGE:   # none, or diverged: _finish says how
-            out.append(_finish(p, None, None, vals[i], cm, filtered=c))
-        else:
-            out.append(_result(p, vals[i], cm, sols, ev, rho))
+        c, ev, rho = roots.get(i, (np.zeros((0, 3)), {}, {}))
+        out.append(_finish(p, None, None, vals[i], cm, filtered=c,
+                           eigenvalues=lambda a, th, V, ev=ev: _as_for_one_matrix(ev[(a, th, V)]),
+                           rho=lambda a, th, V, rho=rho: rho[(a, th, V)]))
     return out
 
 
-def _result(p, val, cm, sols, ev, rho) -> AveragingResult:
-    """What _finish builds from the distinct roots sols [(a, theta, V)] (none above
-    A_DIVERGE), their eigenvalues and rho_i, by the same rules."""
-    res = AveragingResult(p, [], False, val, cm_oscillation=cm)
-    for j in sorted(range(len(sols)), key=sols.__getitem__):
-        a, th, V = sols[j]
-        e = ev[j].copy()
-        if not e.imag.any():   # real, as np.linalg.eigvals gives them for one matrix
-            e = e.real.copy()
-        mod = tuple("forward" if V >= r else "backward" if V <= -r else "alternating" for r in rho[j])
-        stable = bool(e.real.max() < -1e-7 * max(1.0, np.abs(e).max()))
-        res.solutions.append(Solution(V, a, th, e, stable, tuple(rho[j]), mod))
-    res.valid = bool(val["conditions_21"])
-    ns = sum(s.stable for s in res.solutions)
-    res.message = f"{len(res.solutions)} solution(s), {ns} stable"
-    if not val["conditions_21"]:
-        bad = [c for c in ("eps_small", "beta_Omega2_O1", "y10_O1") if not val[c]]
-        res.message += "; conditions (21) violated: " + ", ".join(bad)
-    return res
+def _as_for_one_matrix(e: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a stacked eigvals as np.linalg.eigvals gives them for one matrix:
+    real when none is complex."""
+    e = e.copy()
+    return e.real.copy() if not e.imag.any() else e
+
