@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from vibrodrive.parameters import PAPER as EXACT_PAPER
 from vibrodrive.parameters import Dimensionless, ParameterError
 from vibrodrive.theory import averaging as av
+from differences import central_differences
 
 PAPER = dict(eps=0.021273, beta=5.76923, Omega=1.1)
 SQ2 = np.sqrt(2.0)
@@ -244,12 +245,7 @@ def test_situation_of_table_1(V, modules, expected):
 
 def fd_jacobian(x, params, cm, h=1e-5):
     """Central differences of fbar with another step than the module's."""
-    J = np.empty((3, 3))
-    for j in range(3):
-        d = np.zeros(3)
-        d[j] = h
-        J[:, j] = (av.fbar(*(x + d), params, cm) - av.fbar(*(x - d), params, cm)) / (2 * h)
-    return J
+    return central_differences(lambda y: av.fbar(*y, params, cm), x, h)
 
 
 @pytest.mark.parametrize("cm", [False, True])

@@ -11,6 +11,7 @@ import pytest
 from vibrodrive.dynamics.orbits import LinearFlow, StroboscopicMap, shoot, steady_state_shooting
 from vibrodrive.parameters import Dimensionless
 from vibrodrive.dynamics import steady_state
+from differences import central_differences
 
 PURE_SLIP = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))          # the paper's optimum
 STUCK_AT_SAMPLING = Dimensionless(k=0.75, phi=(2.95, 0.0, 3.0))  # modules 1, 3 stick (B1)
@@ -40,12 +41,7 @@ def test_exact_flow_matches_the_fmu_over_one_period(fmu, params):
 def test_monodromy_matches_finite_differences_of_the_fmu_map(fmu, params):
     orbit = shoot(params, fmu=fmu)
     pmap = StroboscopicMap(params, fmu=fmu)
-    h = 1e-6
-    J = np.empty((5, 5))
-    for j in range(5):
-        d = np.zeros(5)
-        d[j] = h
-        J[:, j] = (pmap(orbit.z + d).z - pmap(orbit.z - d).z) / (2 * h)
+    J = central_differences(lambda z: pmap(z).z, orbit.z, 1e-6)
     assert np.abs(J - orbit.monodromy).max() < 1e-4 * max(1.0, np.abs(J).max())
 
 

@@ -11,6 +11,7 @@ from vibrodrive.dynamics.orbits import (SENSITIVITY_OUTPUTS, STATE_OUTPUTS, Line
                                         positions, shoot)
 from vibrodrive.fmu.driver import FMUError
 from vibrodrive.parameters import Dimensional, Dimensionless
+from differences import central_differences
 
 PURE_SLIP = Dimensionless(k=0.25, phi=(0.0, 0.0, 3.1))          # the paper's optimum
 STICK_SLIP = Dimensionless(k=0.75, phi=(0.0, 0.0, 3.0))         # module 2 sticks once a period
@@ -41,12 +42,7 @@ def test_fmu_monodromy_matches_linear_flow_and_finite_differences(fmu, orbits, n
     J_flow = flow.propagate(orbit.z, orbit.params.period).J
     assert np.abs(J_fmu - J_flow).max() < 1e-7 * max(1.0, np.abs(J_flow).max())
     pmap = StroboscopicMap(orbit.params, fmu=fmu, sensitivities=False)
-    h = 1e-6
-    J_fd = np.empty((5, 5))
-    for j in range(5):
-        d = np.zeros(5)
-        d[j] = h
-        J_fd[:, j] = (pmap(orbit.z + d).z - pmap(orbit.z - d).z) / (2 * h)
+    J_fd = central_differences(lambda z: pmap(z).z, orbit.z, 1e-6)
     if name == "stuck at sampling":
         # a perturbation of v_1 = 0 of either sign slides a moment and sticks again: the
         # map moves by O(h^2), its derivative is 0 (the FMU's column exactly, FD to O(h))
@@ -234,12 +230,7 @@ def test_an_input_jump_keeps_the_sensitivities_right(fmu, orbits):
     for jumps in ([(0.3 * T, (0.4, 0.0, -0.3))], [(0.2 * T, (0.0, 2.0, 0.0)), (0.6 * T, (0.0, -1.5, 0.5))]):
         y1, grazing, S = run(y0, 1, jumps)
         assert grazing == 0 and np.isfinite(S).all()
-        h = 1e-6
-        S_fd = np.empty((6, 6))
-        for j in range(6):
-            d = np.zeros(6)
-            d[j] = h
-            S_fd[:, j] = (run(y0 + d, 0, jumps)[0] - run(y0 - d, 0, jumps)[0]) / (2 * h)
+        S_fd = central_differences(lambda y: run(y, 0, jumps)[0], y0, 1e-6)
         assert np.abs(S - S_fd).max() < 1e-4 * max(1.0, np.abs(S_fd).max())
         # the jumps did something: the end state differs from the run without inputs
         assert np.abs(y1 - run(y0, 0, [])[0]).max() > 1e-3
