@@ -74,6 +74,7 @@ from tqdm import tqdm
 
 from .dynamics import METHODS
 from .dynamics import steady_state as steady_state_by
+from .dynamics.orbits import relative_state
 from .fmu.driver import FMUDriver, FMUError, chain_length, default_fmu_path
 from .fmu.simulation import SteadyState, driver, steady_state
 from .parameters import PAPER, Dimensionless, ParameterError
@@ -159,7 +160,7 @@ def _keys(table: pd.DataFrame, names) -> list:
 # ---- the steady state of one point, by the method asked ----
 
 # The rule under which shooting replaces settling (issue 9).  The paper's V_s is the
-# steady state reached from rest; shooting (Newton from 5 periods from rest) finds a
+# steady state reached from rest; shooting (Newton from 2 periods from rest) finds a
 # stable periodic orbit, which could be another attractor where several coexist.  The
 # orbit is used only when the run from rest, sampled once per orbit period pT, is seen
 # to approach it: in windows of CHECK_WINDOW samples, a window whose every period has
@@ -192,15 +193,15 @@ def approaches_from_rest(params: Dimensionless, orbit: dict, t_max: float, fmu: 
     sw_orbit = np.asarray(orbit["switches"], float)
     near = NEAR * float(np.abs(z_star).max())
     n_max = max(2 * CHECK_WINDOW, int(t_max // T))
+    read = fmu.reader(_CHECK_OUTPUTS)
     fmu.start_dimensional(params.to_dimensional(), tolerance)
     last = None
     previous = math.inf
     far, pattern = 0.0, True
     for n in range(1, n_max + 1):
         fmu.advance(n * T)
-        g = fmu.get(_CHECK_OUTPUTS)
-        x, v, sw = g[:3], g[3:6], g[6:9]
-        z = np.array([x[1] - x[0], x[2] - x[1], *v])
+        g = read()
+        z, sw = relative_state(g[:3], g[3:6]), g[6:9]
         far = max(far, float(np.abs(z - z_star).max()))
         pattern = pattern and last is not None and np.array_equal(sw - last, sw_orbit)
         last = sw
