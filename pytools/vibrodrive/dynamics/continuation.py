@@ -679,6 +679,7 @@ class OrbitMap:
         self.sensitivities = bool(sensitivities)
         self.n = N_MODULES + 2
         self._flows: dict = {}
+        self._last = None     # (lam, z, J) of the last evaluation: its monodromy matrix
 
     def _at(self, lam):
         got = self._flows.get(lam)
@@ -708,13 +709,12 @@ class OrbitMap:
 
     def jacobian(self, z, lam):
         """dP/dz: the FMU's sensitivities where it has them, else the exact LinearFlow."""
-        last = getattr(self, "_last", None)
+        last = self._last
         if last is not None and last[0] == float(lam) and last[2] is not None and np.array_equal(last[1], z):
             return last[2]
-        p, pmap, _ = self._at(float(lam))
-        val = pmap(z)
-        if val.J is not None:
-            return val.J
+        _, pmap, _ = self._at(float(lam))
+        if pmap.sensitivities:
+            return pmap(z).J
         return self._flow(float(lam)).propagate(z, pmap.duration).J
 
     def dlam(self, z, lam):
